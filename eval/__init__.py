@@ -1,0 +1,1 @@
+"""The ifc-bench command: record demonstrations, fit the learners, reproduce the paper."""

@@ -1,0 +1,172 @@
+"""Regression data of a demonstration (section 3.2, equation 2) and its sufficient statistics.
+
+For a trajectory q_0..q_T sampled every δt, each transition t gives the finite-difference
+velocity y_{t+1} = (q_{t+1} − q_t)/δt and the regressor block Φ_t = −λ J(q_t)ᵀ (S×F), so that
+Y = Φ β (equation 2). Transitions marked in the mask are dropped. Every learner works on the
+sufficient statistics G = ΦᵀΦ (F×F), h = ΦᵀY (F), YᵀY and the sample count, so its cost per
+iteration does not depend on the trajectories' length.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import numpy as np
+
+from .features import RBFFeatures
+from .trajectory import Trajectory
+
+__all__ = ["regression_data", "DemoStats", "demo_stats"]
+
+
+def _check_lam(lam):
+    lam = float(lam)
+    if not np.isfinite(lam) or lam <= 0:
+        raise ValueError(f"lam: expected a finite value > 0, got {lam}")
+    return lam
+
+
+def _transitions(positions, dt, mask, n_states, index=None):
+    """Validated (q_t, y_t, keep_t) of one trajectory: (T, S), (T, S), (T,)."""
+    where = "" if index is None else f" (demonstration {index})"
+    positions = np.asarray(positions, dtype=float)
+    if positions.ndim != 2 or positions.shape[1] != n_states or positions.shape[0] < 2:
+        raise ValueError(f"positions{where}: expected shape (T + 1, {n_states}) with T >= 1, "
+                         f"got {positions.shape}")
+    n_steps = positions.shape[0] - 1
+    if mask is None:
+        mask = np.zeros(n_steps, dtype=bool)
+    mask = np.asarray(mask)
+    if mask.shape != (n_steps,) or mask.dtype != bool:
+        raise ValueError(f"mask{where}: expected bool of shape ({n_steps},), one entry per "
+                         f"transition, got {mask.dtype} {mask.shape}")
+    dt = float(dt)
+    if not np.isfinite(dt) or dt <= 0:
+        raise ValueError(f"dt: expected a finite value > 0, got {dt}")
+    finite = np.all(np.isfinite(positions), axis=1)
+    bad = ~(finite[:-1] & finite[1:]) & ~mask
+    if np.any(bad):
+        raise ValueError(f"positions{where}: non-finite values in transitions "
+                         f"{np.flatnonzero(bad)[:10].tolist()} that the mask does not mark")
+    keep = ~mask
+    q = np.where(finite[:, None], positions, 0.0)
+    return q[:-1], (q[1:] - q[:-1]) / dt, keep
+
+
+def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0):
+    """Y and Φ of equation 2 for one trajectory, masked transitions dropped.
+
+    Returns
+    -------
+    Y : array of shape (S·M,)
+        Stacked finite-difference velocities of the M kept transitions.
+    Phi : array of shape (S·M, F)
+        Stacked blocks −λ J(q_t)ᵀ.
+    """
+    lam = _check_lam(lam)
+    q, y, keep = _transitions(trajectory.positions, trajectory.dt, trajectory.mask,
+                              features.n_states)
+    jac = features.jacobian(q[keep])                       # (M, F, S)
+    phi = -lam * np.swapaxes(jac, 1, 2).reshape(-1, features.n_features)
+    return y[keep].reshape(-1), phi
+
+
+@dataclasses.dataclass(frozen=True)
+class DemoStats:
+    """Sufficient statistics of N demonstrations for the least-squares losses (equation 5).
+
+    ‖Y_i − Φ_i β‖² = yy_i − 2 h_iᵀ β + βᵀ G_i β.
+    """
+
+    gram: np.ndarray
+    """G_i = Φ_iᵀ Φ_i, shape (N, F, F)."""
+
+    moment: np.ndarray
+    """h_i = Φ_iᵀ Y_i, shape (N, F)."""
+
+    yy: np.ndarray
+    """Y_iᵀ Y_i, shape (N,)."""
+
+    n_samples: np.ndarray
+    """Scalar samples kept in Y_i (S per kept transition), int, shape (N,)."""
+
+    def __post_init__(self):
+        gram = np.asarray(self.gram, dtype=float)
+        if gram.ndim != 3 or gram.shape[1] != gram.shape[2]:
+            raise ValueError(f"gram: expected shape (N, F, F), got {gram.shape}")
+        n, f = gram.shape[:2]
+        for name, shape in (("moment", (n, f)), ("yy", (n,)), ("n_samples", (n,))):
+            value = np.asarray(getattr(self, name))
+            if value.shape != shape:
+                raise ValueError(f"{name}: expected shape {shape} to match gram {gram.shape}, "
+                                 f"got {value.shape}")
+        for name in ("gram", "moment", "yy"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"{name}: expected finite values, got non-finite entries")
+        object.__setattr__(self, "gram", gram)
+        object.__setattr__(self, "moment", np.asarray(self.moment, dtype=float))
+        object.__setattr__(self, "yy", np.asarray(self.yy, dtype=float))
+        object.__setattr__(self, "n_samples", np.asarray(self.n_samples, dtype=np.int64))
+
+    def __len__(self):
+        return self.gram.shape[0]
+
+    @property
+    def n_features(self):
+        """F."""
+        return self.gram.shape[1]
+
+    def __getitem__(self, index):
+        """The statistics of a subset of demonstrations (an index array or slice)."""
+        index = np.arange(len(self))[index]
+        index = np.atleast_1d(index)
+        return DemoStats(self.gram[index], self.moment[index], self.yy[index],
+                         self.n_samples[index])
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[DemoStats]) -> DemoStats:
+        """Stack the demonstrations of several DemoStats."""
+        return cls(*(np.concatenate([getattr(p, f.name) for p in parts])
+                     for f in dataclasses.fields(cls)))
+
+
+def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.0,
+               positions=None, mask=None, dt=None) -> DemoStats:
+    """Sufficient statistics of each demonstration (equation 2, then ΦᵀΦ, ΦᵀY, YᵀY).
+
+    Either ``trajectories`` (a sequence of Trajectory), or ``trajectories=None`` with the
+    batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``.
+    """
+    lam = _check_lam(lam)
+    if trajectories is not None:
+        if isinstance(trajectories, Trajectory):
+            trajectories = [trajectories]
+        if not len(trajectories):
+            raise ValueError("trajectories: expected at least one demonstration, got none")
+        return DemoStats.concatenate([
+            _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, offset=i)
+            for i, t in enumerate(trajectories)])
+    if positions is None or mask is None or dt is None:
+        raise ValueError("demo_stats: expected trajectories, or positions, mask and dt")
+    positions = np.asarray(positions, dtype=float)
+    mask = np.asarray(mask)
+    if positions.ndim != 3 or mask.shape != positions.shape[:1] + (positions.shape[1] - 1,):
+        raise ValueError(f"positions, mask: expected shapes (N, T + 1, S) and (N, T), "
+                         f"got {positions.shape} and {mask.shape}")
+    return _batched_stats(positions, mask, dt, features, lam)
+
+
+def _batched_stats(positions, mask, dt, features, lam, offset=0):
+    """DemoStats of equal-length trajectories: (N, T + 1, S), (N, T)."""
+    n, s = positions.shape[0], features.n_states
+    qs, ys, keeps = zip(*(_transitions(positions[i], dt, mask[i], s, index=offset + i)
+                          for i in range(n)))
+    q, y, keep = np.stack(qs), np.stack(ys), np.stack(keeps)
+    w = keep[..., None].astype(float)
+    jac = features.jacobian(q) * w[..., None]               # (N, T, F, S), dropped rows zero
+    phi = -lam * np.swapaxes(jac, 2, 3).reshape(n, -1, features.n_features)   # (N, T·S, F)
+    yv = (y * w).reshape(n, -1)                             # (N, T·S)
+    gram = np.matmul(np.swapaxes(phi, 1, 2), phi)
+    moment = np.einsum("nmf,nm->nf", phi, yv)
+    return DemoStats(gram, moment, np.einsum("nm,nm->n", yv, yv), s * keep.sum(axis=1))

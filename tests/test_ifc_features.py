@@ -1,0 +1,124 @@
+"""Features, tasks and regression data (paper §3.2, §4)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ifc import (CostFunction, GradientPolicy, RBFFeatures, Trajectory, demo_stats, mix,
+                 regression_data)
+
+
+def test_default_grid_is_the_papers():
+    features = RBFFeatures()
+    assert features.n_features == 25 and features.n_states == 2
+    assert np.allclose(features.centers.min(axis=0), 0) and np.allclose(features.centers.max(axis=0), 1)
+    # The paper's 1/(2πσ) normalization, at a centre.
+    assert np.isclose(features.phi(features.centers[7])[7], 1 / (2 * np.pi * features.sigma))
+
+
+@pytest.mark.parametrize("batch", [(), (4,), (3, 5)])
+def test_shapes(batch):
+    features = RBFFeatures(grid=(3, 4), sigma=0.3)
+    q = np.random.default_rng(0).uniform(size=batch + (2,))
+    assert features.phi(q).shape == batch + (12,)
+    assert features.jacobian(q).shape == batch + (12, 2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.05, 1.0), st.lists(st.floats(-0.2, 1.2), min_size=2, max_size=2))
+def test_jacobian_matches_central_differences(sigma, q):
+    features = RBFFeatures(sigma=sigma)
+    q = np.array(q)
+    eps = 1e-6
+    numeric = np.stack([(features.phi(q + eps * e) - features.phi(q - eps * e)) / (2 * eps)
+                        for e in np.eye(2)], axis=-1)
+    scale = np.abs(features.jacobian(q)).max() + 1e-12
+    assert np.allclose(features.jacobian(q), numeric, atol=1e-7 * scale, rtol=1e-5)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"sigma": 0.0}, "sigma"), ({"sigma": -1.0}, "sigma"), ({"sigma": np.nan}, "sigma"),
+    ({"grid": ()}, "grid"), ({"grid": (0, 5)}, "grid"),
+    ({"low": (0, 0, 0)}, "low"), ({"low": (1, 1), "high": (0, 0)}, "high"),
+])
+def test_bad_features(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        RBFFeatures(**kwargs)
+
+
+def test_bad_state_shape():
+    with pytest.raises(ValueError, match=r"q: expected shape \(\.\.\., 2\), got \(3,\)"):
+        RBFFeatures().phi(np.zeros(3))
+
+
+def test_policy_is_negative_gain_times_gradient():
+    features = RBFFeatures()
+    rng = np.random.default_rng(1)
+    dictionary, a = rng.standard_normal((25, 6)), rng.uniform(size=6)
+    beta = mix(dictionary, a)
+    assert np.allclose(beta, dictionary @ a)
+    q = rng.uniform(size=(10, 2))
+    policy = GradientPolicy(features, beta, lam=0.3)
+    assert np.allclose(policy(q), -0.3 * CostFunction(features, beta).gradient(q))
+    clipped = GradientPolicy(features, beta, lam=100.0, ctrl_range=[[-1, 1], [-1, 1]])
+    assert np.all(np.abs(clipped(q)) <= 1) and np.any(np.abs(clipped.raw(q)) > 1)
+
+
+def test_mix_rejects_mismatched_coefficients():
+    with pytest.raises(ValueError, match="coefficients"):
+        mix(np.zeros((25, 6)), np.zeros(5))
+
+
+def _trajectory(rng, n=30, mask=None):
+    positions = np.cumsum(rng.normal(0, 0.01, (n + 1, 2)), axis=0) + 0.5
+    return Trajectory(positions, np.zeros((n, 2)),
+                      np.zeros(n, bool) if mask is None else mask, dt=0.02)
+
+
+def test_regression_data_is_equation_2():
+    features = RBFFeatures()
+    rng = np.random.default_rng(2)
+    traj = _trajectory(rng)
+    y, phi = regression_data(traj, features, lam=0.5)
+    assert y.shape == (60,) and phi.shape == (60, 25)
+    t = 7
+    assert np.allclose(y[2 * t:2 * t + 2], (traj.positions[t + 1] - traj.positions[t]) / 0.02)
+    assert np.allclose(phi[2 * t:2 * t + 2], -0.5 * features.jacobian(traj.positions[t]).T)
+
+
+def test_sufficient_statistics_match_the_stacked_regression():
+    features = RBFFeatures()
+    rng = np.random.default_rng(3)
+    mask = np.zeros(30, bool)
+    mask[[3, 4, 20]] = True
+    trajs = [_trajectory(rng, mask=mask), _trajectory(rng, n=12)]
+    stats = demo_stats(trajs, features, lam=0.7)
+    for i, traj in enumerate(trajs):
+        y, phi = regression_data(traj, features, lam=0.7)
+        assert np.allclose(stats.gram[i], phi.T @ phi)
+        assert np.allclose(stats.moment[i], phi.T @ y)
+        assert np.isclose(stats.yy[i], y @ y)
+        assert stats.n_samples[i] == y.size
+    assert stats.n_samples[0] == 2 * 27
+
+
+def test_unmasked_nan_is_rejected_and_masked_nan_is_dropped():
+    features = RBFFeatures()
+    rng = np.random.default_rng(4)
+    traj = _trajectory(rng, n=10)
+    positions = traj.positions.copy()
+    positions[5] = np.nan
+    with pytest.raises(ValueError, match=r"non-finite values in transitions \[4, 5\]"):
+        demo_stats([Trajectory(positions, traj.commands, traj.mask, 0.02)], features)
+    mask = np.zeros(10, bool)
+    mask[[4, 5]] = True
+    stats = demo_stats([Trajectory(positions, traj.commands, mask, 0.02)], features)
+    assert stats.n_samples[0] == 16 and np.all(np.isfinite(stats.gram))
+
+
+def test_trajectory_validation_names_both_sizes():
+    with pytest.raises(ValueError, match=r"one fewer commands than positions"):
+        Trajectory(np.zeros((11, 2)), np.zeros((11, 2)), np.zeros(10, bool), 0.02)
+    with pytest.raises(ValueError, match="mask"):
+        Trajectory(np.zeros((11, 2)), np.zeros((10, 2)), np.zeros(10), 0.02)

@@ -1,0 +1,181 @@
+"""The three learners on ideal first-order data (paper §3.2, §3.3, §4.1, §4.2)."""
+
+import numpy as np
+import pytest
+
+from ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, FlatImitator,
+                 NotFittedError, RBFFeatures, demo_stats, dictionary_loss, first_order_rollout,
+                 principal_angles)
+
+LAM, DT = 0.05, 0.02
+FEATURES = RBFFeatures()
+
+
+def _tasks(rng, n, k, starts_per_task=1, n_steps=100):
+    """Dense random mixtures of a random dictionary, each task shown from several starts."""
+    dictionary = rng.standard_normal((25, k))
+    coefficients = rng.uniform(-1, 1, (n, k))
+    betas = np.repeat(coefficients @ dictionary.T, starts_per_task, axis=0)
+    positions, mask = first_order_rollout(FEATURES, betas, rng.uniform(0, 1, (len(betas), 2)),
+                                          n_steps, dt=DT, lam=LAM)
+    per_start = demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
+    r = starts_per_task
+    stats = DemoStats(per_start.gram.reshape(n, r, 25, 25).sum(1),
+                      per_start.moment.reshape(n, r, 25).sum(1),
+                      per_start.yy.reshape(n, r).sum(1), per_start.n_samples.reshape(n, r).sum(1))
+    return dictionary, coefficients, stats
+
+
+def test_flat_imitator_recovers_beta_exactly():
+    rng = np.random.default_rng(0)
+    dictionary, coefficients, stats = _tasks(rng, 20, 6, starts_per_task=12)
+    beta = coefficients @ dictionary.T
+    flat = FlatImitator(FEATURES, lam=LAM).fit(stats)
+    assert flat.coef_.shape == (20, 25)
+    assert np.linalg.norm(flat.coef_ - beta) / np.linalg.norm(beta) < 1e-9
+
+
+def test_dictionary_from_coefficients_recovers_d():
+    rng = np.random.default_rng(1)
+    dictionary, coefficients, stats = _tasks(rng, 100, 6, starts_per_task=3)
+    model = DictionaryFromCoefficients(FEATURES, lam=LAM).fit(stats, coefficients)
+    error = np.linalg.norm(model.components_ - dictionary) / np.linalg.norm(dictionary)
+    assert error < 1e-9
+    # Imitation protocol, step 1: the coefficients of the training tasks come back.
+    assert np.allclose(model.transform(stats), coefficients, atol=1e-5)
+
+
+def test_gradient_and_exact_solvers_agree():
+    # Equation 7's descent needs ~√cond(Σ (a aᵀ) ⊗ G_i) steps; on the 5×5 grid that
+    # condition number is ~1e5, so agreement is tested on a coarser, well-posed 3×3 grid.
+    features = RBFFeatures(grid=(3, 3))
+    rng = np.random.default_rng(2)
+    coefficients = rng.uniform(-1, 1, (60, 3))
+    betas = np.repeat(coefficients @ rng.standard_normal((9, 3)).T, 8, axis=0)
+    positions, mask = first_order_rollout(features, betas, rng.uniform(0, 1, (480, 2)), 100,
+                                          dt=DT, lam=LAM)
+    stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
+    coefficients = np.repeat(coefficients, 8, axis=0)
+    exact = DictionaryFromCoefficients(features, lam=LAM).fit(stats, coefficients)
+    grad = DictionaryFromCoefficients(features, lam=LAM, solver="gradient").fit(stats, coefficients)
+    assert 1 < grad.n_iter_ < grad.max_iter
+    assert (np.linalg.norm(grad.components_ - exact.components_)
+            / np.linalg.norm(exact.components_)) < 1e-6
+    assert np.isclose(grad.loss_, exact.loss_, rtol=0, atol=1e-9 * stats.yy.sum())
+
+
+def test_exact_d_step_on_single_start_demonstrations_with_walls():
+    # The paper's setting: one trajectory per task, masses stopping at walls (masked).
+    rng = np.random.default_rng(3)
+    dictionary = rng.standard_normal((25, 6))
+    coefficients = np.zeros((200, 6))
+    for i in range(200):
+        used = rng.choice(6, size=rng.integers(2, 4), replace=False)
+        coefficients[i, used] = rng.uniform(0.2, 1.0, len(used))
+    positions, mask = first_order_rollout(FEATURES, coefficients @ dictionary.T,
+                                          rng.uniform(0, 1, (200, 2)), 100, dt=DT, lam=LAM)
+    assert mask.any()
+    stats = demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
+    model = DictionaryFromCoefficients(FEATURES, lam=LAM).fit(stats, coefficients)
+    assert np.linalg.norm(model.components_ - dictionary) / np.linalg.norm(dictionary) < 1e-9
+
+
+@pytest.mark.parametrize("d_step", ["projected", "exact", "gradient"])
+def test_full_learner_recovers_the_span(d_step):
+    rng = np.random.default_rng(4)
+    dictionary, coefficients, stats = _tasks(rng, 200, 6, starts_per_task=4)
+    model = DictionaryLearner(FEATURES, 6, lam=LAM, d_step=d_step, max_iter=3000, tol=1e-12,
+                              random_state=0).fit(stats)
+    assert model.components_.shape == (25, 6) and model.coefficients_.shape == (200, 6)
+    assert model.loss_ < (1e-6 if d_step == "gradient" else 1e-10) * stats.yy.sum()
+    # Equation 7's steps crawl (see test_projected_step_converges_in_few_iterations).
+    assert np.degrees(principal_angles(dictionary, model.components_)).max() < (
+        1.0 if d_step == "gradient" else 1e-2)
+    assert np.isclose(model.loss_, dictionary_loss(stats, model.components_, model.coefficients_),
+                      rtol=1e-6, atol=1e-12 * stats.yy.sum())
+    history = np.array(model.loss_history_)
+    assert np.all(np.diff(history) <= 1e-9 * history[0])
+
+
+def test_projected_step_converges_in_few_iterations():
+    rng = np.random.default_rng(5)
+    _, _, stats = _tasks(rng, 200, 6, starts_per_task=4)
+    fast = DictionaryLearner(FEATURES, 6, lam=LAM, tol=1e-12).fit(stats)
+    slow = DictionaryLearner(FEATURES, 6, lam=LAM, d_step="exact", tol=1e-12).fit(stats)
+    assert fast.n_iter_ < 20 < slow.n_iter_
+    assert fast.loss_ <= slow.loss_ + 1e-10 * stats.yy.sum()
+
+
+def test_nonnegative_coefficients():
+    rng = np.random.default_rng(6)
+    dictionary = rng.standard_normal((25, 3))
+    coefficients = rng.uniform(0, 1, (80, 3))
+    betas = np.repeat(coefficients @ dictionary.T, 3, axis=0)
+    positions, mask = first_order_rollout(FEATURES, betas, rng.uniform(0, 1, (240, 2)), 100,
+                                          dt=DT, lam=LAM)
+    stats = demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
+    model = DictionaryLearner(FEATURES, 3, lam=LAM, positive=True, ridge=1e-12,
+                              max_iter=50).fit(stats)
+    assert np.all(model.coefficients_ >= 0)
+    assert np.all(model.transform(stats) >= 0)
+
+
+def test_random_state_makes_fits_reproducible():
+    rng = np.random.default_rng(7)
+    _, _, stats = _tasks(rng, 50, 3, starts_per_task=2)
+    fits = [DictionaryLearner(FEATURES, 3, lam=LAM, init="random", n_init=2, max_iter=20,
+                              random_state=11).fit(stats).components_ for _ in range(2)]
+    assert fits[0].tobytes() == fits[1].tobytes()
+
+
+def test_hyperparameters_are_stored_unchanged():
+    model = DictionaryLearner(FEATURES, 4, lam=0.1, tol=1e-3, random_state=3)
+    assert (model.n_components, model.lam, model.tol, model.random_state) == (4, 0.1, 1e-3, 3)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: DictionaryLearner(FEATURES, 3, lam=LAM),
+    lambda: DictionaryFromCoefficients(FEATURES, lam=LAM),
+])
+def test_transform_before_fit(make):
+    with pytest.raises(NotFittedError, match="not fitted yet"):
+        make().transform(DemoStats(np.eye(25)[None], np.zeros((1, 25)), np.zeros(1), np.ones(1)))
+
+
+@pytest.mark.parametrize("k, match", [(0, r"1 <= K <= min\(F, N\)"), (26, r"got 26"),
+                                      (2.5, "expected an int")])
+def test_bad_n_components(k, match):
+    _, _, stats = _tasks(np.random.default_rng(8), 30, 3)
+    with pytest.raises(ValueError, match=match):
+        DictionaryLearner(FEATURES, k, lam=LAM).fit(stats)
+
+
+def test_k_larger_than_the_number_of_demonstrations():
+    _, _, stats = _tasks(np.random.default_rng(9), 4, 3, starts_per_task=2)
+    with pytest.raises(ValueError, match=r"min\(25, 4\) = 4, got 5"):
+        DictionaryLearner(FEATURES, 5, lam=LAM).fit(stats)
+
+
+def test_fewer_samples_than_unknowns():
+    _, _, stats = _tasks(np.random.default_rng(10), 3, 2, n_steps=5)
+    with pytest.raises(ValueError, match="usable samples for 25 unknowns"):
+        FlatImitator(FEATURES, lam=LAM).fit(stats)
+    with pytest.raises(ValueError, match=r"usable samples for 84 unknowns \(F·K \+ N·K\)"):
+        DictionaryLearner(FEATURES, 3, lam=LAM).fit(stats)
+
+
+def test_wrong_coefficient_shape():
+    _, coefficients, stats = _tasks(np.random.default_rng(11), 20, 3)
+    with pytest.raises(ValueError, match=r"coefficients: expected shape \(20, K\).*got \(19, 3\)"):
+        DictionaryFromCoefficients(FEATURES, lam=LAM).fit(stats, coefficients[1:])
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"d_step": "newton"}, "d_step"), ({"init": "pca"}, "init"), ({"ridge": -1.0}, "ridge"),
+    ({"max_iter": 0}, "max_iter"), ({"n_init": 0}, "n_init"), ({"lam": 0.0}, "lam"),
+])
+def test_bad_hyperparameters_are_caught_in_fit(params, match):
+    _, _, stats = _tasks(np.random.default_rng(12), 20, 3, starts_per_task=2)
+    model = DictionaryLearner(FEATURES, 3, **({"lam": LAM} | params))
+    with pytest.raises(ValueError, match=match):
+        model.fit(stats if "lam" not in params else [])
