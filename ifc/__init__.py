@@ -3,7 +3,8 @@
 Pure numpy/scipy: this package never imports MuJoCo.
 """
 
-from .dictionary import DictionaryFromCoefficients, DictionaryLearner, dictionary_loss
+from .dictionary import (DictionaryFromCoefficients, DictionaryLearner, dictionary_loss,
+                         infer_coefficients)
 from .features import RBFFeatures
 from .flat import FlatImitator, flat_betas
 from .metrics import displacement_l2, match_atoms, principal_angles, relative_l2
@@ -17,6 +18,6 @@ __all__ = [
     "RBFFeatures", "CostFunction", "GradientPolicy", "descent_velocity", "mix", "Trajectory",
     "regression_data", "DemoStats", "demo_stats", "first_order_rollout",
     "FlatImitator", "flat_betas", "DictionaryFromCoefficients", "DictionaryLearner",
-    "dictionary_loss", "NotFittedError",
+    "dictionary_loss", "infer_coefficients", "NotFittedError",
     "relative_l2", "displacement_l2", "match_atoms", "principal_angles",
 ]

@@ -22,7 +22,7 @@ from .features import RBFFeatures
 from .regression import DemoStats
 from .validation import (as_demo_stats, check_coefficients, check_is_fitted, check_nonneg)
 
-__all__ = ["dictionary_loss", "DictionaryFromCoefficients", "DictionaryLearner"]
+__all__ = ["dictionary_loss", "infer_coefficients", "DictionaryFromCoefficients", "DictionaryLearner"]
 
 
 def dictionary_loss(stats: DemoStats, dictionary, coefficients):
@@ -42,22 +42,22 @@ class _Packed:
         self.gram_upper = np.ascontiguousarray(stats.gram[:, self.iu[0], self.iu[1]])
         self.moment = stats.moment
 
-    def normal_equations(self, coefficients, gram_upper=None):
+    def normal_equations(self, coefficients, minus=None):
         """Q = Σ_i (a_i a_iᵀ) ⊗ G_i (FK×FK, vec column-major) and r = Σ_i a_i ⊗ h_i (FK).
 
-        ``gram_upper`` (N, F(F+1)/2) replaces the G_i's upper triangles in Q.
+        With ``minus`` (N, F, F), symmetric matrices P_i, Q is Σ_i (a_i a_iᵀ) ⊗ (G_i − P_i).
         """
         f = self.f
-        gram_upper = self.gram_upper if gram_upper is None else gram_upper
         k = coefficients.shape[1]
         ku = np.triu_indices(k)
         outer = coefficients[:, ku[0]] * coefficients[:, ku[1]]              # (N, K(K+1)/2)
-        sums = outer.T @ gram_upper                                     # (., F(F+1)/2)
-        blocks = np.zeros((k, k, f, f))
         upper = np.zeros((len(ku[0]), f, f))
-        upper[:, self.iu[0], self.iu[1]] = sums
+        upper[:, self.iu[0], self.iu[1]] = outer.T @ self.gram_upper
         full = upper + np.swapaxes(upper, 1, 2)
         full[:, np.arange(f), np.arange(f)] *= 0.5
+        if minus is not None:
+            full -= (outer.T @ minus.reshape(len(minus), f * f)).reshape(-1, f, f)
+        blocks = np.zeros((k, k, f, f))
         blocks[ku[0], ku[1]] = full
         blocks[ku[1], ku[0]] = full
         q = blocks.transpose(0, 2, 1, 3).reshape(k * f, k * f)
@@ -92,24 +92,18 @@ def _d_step_projected(packed: _Packed, stats: DemoStats, a_step: "_AStep", mu):
     """
     a = a_step.coefficients
     g_d = a_step.g_d                                                           # (N, F, K)
-    w = _batched_solve_many(a_step.system, np.swapaxes(g_d, 1, 2))             # (N, K, F)
-    proj = np.matmul(g_d, w)                                                   # P_i
-    reduced = packed.gram_upper - proj[:, packed.iu[0], packed.iu[1]]
-    s, _ = packed.normal_equations(a, reduced)
+    try:
+        inverse = np.linalg.inv(a_step.system)                                 # (N, K, K)
+    except np.linalg.LinAlgError:
+        inverse = np.linalg.pinv(a_step.system, hermitian=True)
+    proj = np.matmul(np.matmul(g_d, inverse), np.swapaxes(g_d, 1, 2))          # P_i
+    s, _ = packed.normal_equations(a, minus=proj)
     residual = stats.moment - np.matmul(g_d, a[..., None])[..., 0]             # (N, F)
     r = (residual.T @ a).T.reshape(-1)
     diag = np.diag_indices_from(s)
     s[diag] += mu * max(s[diag].mean(), 1e-300)
     delta = _solve_psd(s, r)
     return delta.reshape(a.shape[1], packed.f).T
-
-
-def _batched_solve_many(system, rhs):
-    """Solve N K×K systems for several right-hand sides each: (N, K, K), (N, K, M)."""
-    try:
-        return np.linalg.solve(system, rhs)
-    except np.linalg.LinAlgError:
-        return np.stack([np.linalg.lstsq(s, r, rcond=None)[0] for s, r in zip(system, rhs)])
 
 
 def _gradient_d(stats, dictionary, coefficients):
@@ -226,19 +220,37 @@ def _check_dictionary(dictionary, n_features, name="dictionary"):
     return dictionary
 
 
-def _infer_coefficients(estimator, demonstrations):
-    """Equation 6 on the fitted dictionary for new demonstrations → (M, K)."""
-    check_is_fitted(estimator, "components_")
-    stats = as_demo_stats(demonstrations, estimator.features, estimator.lam)
-    k = estimator.components_.shape[1]
+def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False):
+    """A task's decomposition on a dictionary (equation 6), the imitation protocol's first step.
+
+    Parameters
+    ----------
+    stats : DemoStats of M demonstrations
+    dictionary : array of shape (F, K)
+    ridge : float, default 0.0
+    positive : bool, default False
+
+    Returns
+    -------
+    coefficients : array of shape (M, K)
+    """
+    dictionary = _check_dictionary(dictionary, stats.n_features)
+    ridge = check_nonneg(ridge, "ridge")
+    k = dictionary.shape[1]
     short = np.flatnonzero(stats.n_samples < k)
-    if short.size and not estimator.ridge:
+    if short.size and not ridge:
         i = short[0]
         raise ValueError(f"demonstrations: demonstration {i} has {stats.n_samples[i]} "
                          f"usable samples for {k} coefficients")
-    coefficients, _ = _a_step(stats, estimator.components_, estimator.ridge,
+    return _a_step(stats, dictionary, ridge, positive)[0]
+
+
+def _infer_coefficients(estimator, demonstrations):
+    """Equation 6 on a fitted estimator's dictionary for new demonstrations → (M, K)."""
+    check_is_fitted(estimator, "components_")
+    stats = as_demo_stats(demonstrations, estimator.features, estimator.lam)
+    return infer_coefficients(stats, estimator.components_, estimator.ridge,
                               getattr(estimator, "positive", False))
-    return coefficients
 
 
 class DictionaryFromCoefficients:

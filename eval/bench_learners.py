@@ -1,0 +1,168 @@
+"""Benchmark of the dictionary learners (issue targets of ifc/), written as JSON.
+
+    python -m eval.bench_learners --out bench_learners.json
+
+Data: ideal first-order demonstrations (``ifc.first_order_rollout``) of the default
+dictionary's mixed tasks, one start per task, T = 100, F = 25, K = 6. Every figure is a median
+over repeats, with its anchor measured in the same run:
+
+- one alternating iteration at N = 200 and N = 20,000 (targets 1 ms and 50 ms);
+- a full fit to tolerance at N = 200 (target 0.5 s), against the naive way: the full Φ_i kept
+  and multiplied every iteration, with D-steps by gradient (equation 7);
+- iterations and time to reach a loss within 1% of the best of several restarts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
+from ifc.dictionary import DictionaryLearner, _a_step, _AStep, _d_step_exact, _d_step_projected, _Packed
+
+from .primitives import default_dictionary, sample_mixtures
+
+LAM, DT, T, K = 1.0, 0.02, 100, 6
+
+
+def _data(n, seed=0):
+    rng = np.random.default_rng(seed)
+    features = RBFFeatures()
+    coefficients = sample_mixtures(rng, n)
+    positions, mask = first_order_rollout(features, mix(default_dictionary(features), coefficients),
+                                          rng.uniform(0, 1, (n, 2)), T, dt=DT, lam=LAM)
+    return features, positions, mask
+
+
+def _median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def iteration_times(n, repeats):
+    """Median seconds of one alternating iteration (D-step + A-step), projected and exact."""
+    features, positions, mask = _data(n)
+    stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
+    packed = _Packed(stats)
+    d0 = np.linalg.qr(np.random.default_rng(1).standard_normal((25, K)))[0]
+    a0 = _AStep(stats, d0, 1e-9)
+
+    def projected():
+        _AStep(stats, d0 + _d_step_projected(packed, stats, a0, 1e-3), 1e-9)
+
+    def exact():
+        _a_step(stats, _d_step_exact(packed, a0.coefficients), 1e-9)
+    projected(), exact()
+    return {"n_demos": n, "projected_s": _median_time(projected, repeats),
+            "exact_s": _median_time(exact, repeats)}
+
+
+def _naive_fit(phis, ys, d, max_iter, time_budget, target):
+    """The naive alternating fit: full Φ_i, per-demonstration least squares, eq. 7 steps."""
+    start = time.perf_counter()
+    history = []
+    for it in range(max_iter):
+        pd = phis @ d                                                     # (N, M, K)
+        a = np.stack([np.linalg.lstsq(p, y, rcond=None)[0] for p, y in zip(pd, ys)])
+        resid = ys - np.einsum("nmk,nk->nm", pd, a)
+        history.append(float(np.sum(resid**2)))
+        if history[-1] <= target or time.perf_counter() - start > time_budget:
+            break
+        # Equation 7 with step 1/L, L bounded by 2 Σ ‖a_i‖² ‖Φ_i‖²_2.
+        lip = 2 * np.sum(np.sum(a**2, axis=1) * np.linalg.norm(phis, ord=2, axis=(1, 2))**2)
+        for _ in range(10):
+            resid = ys - np.einsum("nmf,fk,nk->nm", phis, d, a)
+            grad = -2 * np.einsum("nmf,nm,nk->fk", phis, resid, a)
+            d = d - grad / lip
+    return {"iterations": it + 1, "seconds": time.perf_counter() - start,
+            "final_loss": history[-1], "reached_target": history[-1] <= target}
+
+
+def fits(n, restarts, repeats, naive_budget):
+    """Fit to tolerance, restarts, and the naive fit at paper scale."""
+    features, positions, mask = _data(n)
+    stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
+
+    def fit(**kw):
+        return DictionaryLearner(features, K, lam=LAM, ridge=1e-9, **kw).fit(stats)
+    runs = []
+    for seed in range(restarts):
+        start = time.perf_counter()
+        model = fit(init="flat" if seed == 0 else "random", random_state=seed)
+        runs.append({"init": "flat" if seed == 0 else "random", "seed": seed,
+                     "seconds": time.perf_counter() - start, "n_iter": model.n_iter_,
+                     "loss": model.loss_, "history": model.loss_history_})
+    best = min(r["loss"] for r in runs)
+    for r in runs:
+        hist = np.array(r.pop("history"))
+        within = np.flatnonzero(hist <= 1.01 * best + 1e-12 * stats.yy.sum())
+        r["iterations_to_1pct_of_best"] = int(within[0]) if within.size else None
+    default_fit_s = _median_time(lambda: fit(), repeats)
+    exact = fit(d_step="exact", max_iter=5000)
+    # The naive way: Φ_i (N, T·S, F) kept in full and multiplied every iteration.
+    keep = ~mask
+    jac = features.jacobian(positions[:, :-1]) * keep[..., None, None]
+    phis = -LAM * np.swapaxes(jac, 2, 3).reshape(n, -1, 25)
+    ys = ((positions[:, 1:] - positions[:, :-1]) / DT * keep[..., None]).reshape(n, -1)
+    naive = _naive_fit(phis, ys, np.linalg.qr(np.random.default_rng(1).standard_normal((25, K)))[0],
+                       max_iter=100000, time_budget=naive_budget, target=1.01 * best)
+    return {"n_demos": n, "yy": float(stats.yy.sum()), "best_loss": best, "restarts": runs,
+            "default_fit_median_s": default_fit_s,
+            "exact_als": {"n_iter": exact.n_iter_, "loss": exact.loss_},
+            "naive": naive}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="bench_learners.json")
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--naive-budget", type=float, default=60.0,
+                        help="seconds the naive fit may run (default 60)")
+    args = parser.parse_args(argv)
+    small = iteration_times(200, args.repeats * 5)
+    large = iteration_times(20_000, args.repeats)
+    fit = fits(200, restarts=6, repeats=args.repeats, naive_budget=args.naive_budget)
+    naive = fit["naive"]
+    result = {
+        "machine": {"python": platform.python_version(), "numpy": np.__version__,
+                    "processor": platform.processor() or platform.machine()},
+        "iteration_n200": {**small, "target_s": 1e-3},
+        "iteration_n20000": {**large, "target_s": 50e-3},
+        "fit_n200": {"ours_median_s": fit["default_fit_median_s"], "target_s": 0.5,
+                     "naive_s": naive["seconds"], "naive_reached_target": naive["reached_target"],
+                     "naive_final_loss": naive["final_loss"], "best_loss": fit["best_loss"],
+                     "ratio_naive_over_ours": naive["seconds"] / fit["default_fit_median_s"]},
+        "restarts_n200": fit["restarts"],
+        "exact_als_n200": fit["exact_als"],
+    }
+    with open(args.out, "w") as f:
+        json.dump(result, f, indent=2)
+    print(f"{'figure':34} {'ours':>12} {'anchor/target':>14} ratio")
+    rows = [("iteration N=200, projected (s)", small["projected_s"], 1e-3),
+            ("iteration N=200, exact ALS (s)", small["exact_s"], 1e-3),
+            ("iteration N=20000, projected (s)", large["projected_s"], 50e-3),
+            ("iteration N=20000, exact ALS (s)", large["exact_s"], 50e-3),
+            ("fit N=200 to tolerance (s)", fit["default_fit_median_s"], 0.5),
+            ("naive fit N=200 (s)" + ("" if naive["reached_target"] else ", not converged"),
+             naive["seconds"], fit["default_fit_median_s"])]
+    for name, ours, anchor in rows:
+        print(f"{name:34} {ours:12.4g} {anchor:14.4g} {ours / anchor:.3g}")
+    for r in fit["restarts"]:
+        print(f"  restart {r['init']:6} seed {r['seed']}: loss {r['loss']:.3e}, "
+              f"{r['n_iter']} iterations, {r['seconds']:.3f} s, "
+              f"within 1% of best after {r['iterations_to_1pct_of_best']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
