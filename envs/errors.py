@@ -1,0 +1,17 @@
+"""The exceptions the envs raise where continuing would record garbage."""
+
+from __future__ import annotations
+
+__all__ = ["SimulationInstabilityError", "RenderingUnavailableError"]
+
+
+class SimulationInstabilityError(RuntimeError):
+    """MuJoCo flagged a divergent simulation (bad qpos/qvel/qacc) or the state went non-finite.
+
+    MuJoCo resets the data when this happens and carries on; the envs refuse to, so that an
+    unstable transition is never recorded as a demonstration.
+    """
+
+
+class RenderingUnavailableError(RuntimeError):
+    """No OpenGL backend could create a rendering context; the message says what was tried."""

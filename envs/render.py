@@ -1,0 +1,416 @@
+"""Headless rendering of the slider scene: a cost heat map on the floor, the masses, their trails.
+
+The OpenGL backend is chosen by ``envs/__init__.py`` before MuJoCo is imported (MuJoCo reads
+``MUJOCO_GL`` once, at import). The ``mujoco.Renderer`` is created lazily, on the first frame;
+when no backend can create a context, one RenderingUnavailableError names what was tried and
+the fix.
+
+Frames come from the top-down orthographic camera, which shows the state space [0, 1]² exactly
+in a square image: the pixel of state (x, y) is column x·W, row (1 − y)·H.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import os
+import subprocess
+import sys
+from collections.abc import Iterable, Iterator, Sequence
+
+import mujoco
+import numpy as np
+
+from .errors import RenderingUnavailableError
+from .model import build_multi_model
+
+__all__ = ["PRESETS", "TRAIL_COLORS", "SceneRenderer", "cost_image", "render_overlay",
+           "gl_status", "pixel_of"]
+
+PRESETS = {
+    # bulk video: no shadows, reflections, skybox or multisampling
+    "fast": {"offsamples": 0, "flags": {mujoco.mjtRndFlag.mjRND_SHADOW: 0,
+                                        mujoco.mjtRndFlag.mjRND_REFLECTION: 0,
+                                        mujoco.mjtRndFlag.mjRND_SKYBOX: 0}},
+    # figures: MuJoCo's defaults (4x MSAA, shadows, reflections)
+    "pretty": {"offsamples": 4, "flags": {mujoco.mjtRndFlag.mjRND_SHADOW: 1,
+                                          mujoco.mjtRndFlag.mjRND_REFLECTION: 1,
+                                          mujoco.mjtRndFlag.mjRND_SKYBOX: 1}},
+}
+"""Visual presets: the model's offscreen multisampling and the scene's render flags."""
+
+TRAIL_COLORS = ((0.85, 0.20, 0.15), (0.12, 0.47, 0.71), (0.17, 0.63, 0.17),
+                (0.58, 0.40, 0.74), (1.00, 0.50, 0.05), (0.09, 0.75, 0.81),
+                (0.89, 0.47, 0.76), (0.55, 0.34, 0.29))
+"""Default mass and trail colours (RGB in [0, 1]), in order: the demonstrator first."""
+
+COLORMAP = "Greys"
+"""Heat-map colormap: light for low cost, dark for high cost, as in the paper's Fig. 1; grey so
+that the coloured masses and trails stand out."""
+_COLORMAP_SPAN = (0.0, 0.8)  # part of the colormap used: the darkest grey stays lighter than black
+
+FLOOR = "floor"
+"""Name of the floor geom, material and texture in the MJCF."""
+_TRAIL_Z = 0.002  # trails float just above the floor
+
+
+def pixel_of(q, width: int, height: int) -> np.ndarray:
+    """Pixel (column, row) of states q (..., 2) in [0, 1]² in a top-down frame: (..., 2) float."""
+    q = np.asarray(q, dtype=float)
+    return np.stack([q[..., 0] * width, (1.0 - q[..., 1]) * height], axis=-1)
+
+
+def cost_image(features, beta, low, high, width: int, height: int) -> np.ndarray:
+    """f(q) = φ(q)ᵀβ at the pixel centres of an image of the box: (height, width), top row 1st."""
+    low = np.asarray(low, dtype=float)
+    high = np.asarray(high, dtype=float)
+    xs = low[0] + (np.arange(width) + 0.5) / width * (high[0] - low[0])
+    ys = high[1] - (np.arange(height) + 0.5) / height * (high[1] - low[1])
+    qx, qy = np.meshgrid(xs, ys, indexing="xy")
+    return features.phi(np.stack([qx, qy], axis=-1)) @ np.asarray(beta, dtype=float)
+
+
+def _resample(grid, height, width):
+    """Bilinear resampling of a (rows, cols) array to (height, width), corners aligned."""
+    rows, cols = grid.shape
+    r = np.linspace(0, rows - 1, height)
+    c = np.linspace(0, cols - 1, width)
+    r0 = np.minimum(r.astype(int), rows - 2) if rows > 1 else np.zeros(height, int)
+    c0 = np.minimum(c.astype(int), cols - 2) if cols > 1 else np.zeros(width, int)
+    fr = (r - r0)[:, None] if rows > 1 else np.zeros((height, 1))
+    fc = (c - c0)[None, :] if cols > 1 else np.zeros((1, width))
+    r1 = np.minimum(r0 + 1, rows - 1)
+    c1 = np.minimum(c0 + 1, cols - 1)
+    top = grid[r0][:, c0] * (1 - fc) + grid[r0][:, c1] * fc
+    bottom = grid[r1][:, c0] * (1 - fc) + grid[r1][:, c1] * fc
+    return top * (1 - fr) + bottom * fr
+
+
+def _colorize(values):
+    """Map values (H, W) to RGB uint8 (H, W, 3), min → light, max → dark."""
+    from matplotlib import colormaps  # lazy: only when a task is drawn
+
+    lut = colormaps[COLORMAP](np.linspace(*_COLORMAP_SPAN, 256))[:, :3] * 255
+    lo, hi = float(values.min()), float(values.max())
+    scaled = np.zeros(values.shape) if hi <= lo else (values - lo) / (hi - lo)
+    return lut.round().astype(np.uint8)[np.clip((scaled * 255).round().astype(int), 0, 255)]
+
+
+def _as_rgba(color) -> np.ndarray:
+    """A colour (name, RGB or RGBA in [0, 1]) as float32 RGBA (4,)."""
+    if isinstance(color, str):
+        from matplotlib.colors import to_rgba
+
+        return np.asarray(to_rgba(color), dtype=np.float32)
+    rgba = np.asarray(color, dtype=np.float32).reshape(-1)
+    if rgba.shape not in ((3,), (4,)) or not np.all((rgba >= 0) & (rgba <= 1)):
+        raise ValueError(f"colors: expected RGB or RGBA values in [0, 1] or a colour name, "
+                         f"got {color!r}")
+    return rgba if rgba.size == 4 else np.append(rgba, np.float32(1.0))
+
+
+# ---------------------------------------------------------------- GL backends and errors
+
+def _backend_in_use() -> str:
+    """The MUJOCO_GL value MuJoCo read at import ('' means its default, glfw)."""
+    try:
+        from mujoco.rendering.classic import gl_context
+        return getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))
+    except ImportError:
+        return os.environ.get("MUJOCO_GL", "")
+
+
+_PROBE_CODE = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
+               "r = mujoco.Renderer(m, 8, 8); r.close()")
+
+
+@functools.lru_cache(maxsize=None)
+def _probe_backend(backend: str) -> str:
+    """Try a backend in a fresh interpreter; '' if it renders, else the last error line."""
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    env["MUJOCO_GL"] = backend
+    try:
+        done = subprocess.run([sys.executable, "-c", _PROBE_CODE], env=env, timeout=60,
+                              capture_output=True, text=True)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return f"{type(err).__name__}: {err}"
+    if done.returncode == 0:
+        return ""
+    lines = [line for line in done.stderr.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else f"exit code {done.returncode}"
+
+
+def _unavailable(err: BaseException) -> RenderingUnavailableError:
+    """The one error raised when no OpenGL context can be made, with what was tried and the fix."""
+    backend = _backend_in_use() or "glfw"
+    tried = [f"MUJOCO_GL={backend!r} in this process: {type(err).__name__}: {err}"]
+    working = []
+    for other in ("egl", "osmesa", "glfw"):
+        if other != backend:
+            problem = _probe_backend(other)
+            tried.append(f"MUJOCO_GL={other!r} in a subprocess: "
+                         + ("works" if not problem else problem))
+            if not problem:
+                working.append(other)
+    if working:
+        fix = (f"set MUJOCO_GL={working[0]} in the environment before Python starts (MuJoCo "
+               f"reads it once, at import; `import envs` picks egl only when MUJOCO_GL is "
+               f"unset and there is no DISPLAY, and only if it runs before `import mujoco`)")
+    else:
+        fix = ("install a headless OpenGL: EGL with Mesa (Debian/Ubuntu: apt-get install "
+               "libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl, or OSMesa (apt-get install "
+               "libosmesa6) and set MUJOCO_GL=osmesa; or run under a display with "
+               "MUJOCO_GL=glfw")
+    return RenderingUnavailableError(
+        "could not create an OpenGL context to render. Tried:\n  - " + "\n  - ".join(tried)
+        + f"\nFix: {fix}.")
+
+
+@functools.lru_cache(maxsize=1)
+def gl_status() -> tuple[bool, str]:
+    """(True, backend) if this process can render; else (False, the full error message)."""
+    model = mujoco.MjModel.from_xml_string("<mujoco/>")
+    try:
+        mujoco.Renderer(model, 8, 8).close()
+    except Exception as err:  # noqa: BLE001 - any backend failure means "cannot render"
+        return False, str(_unavailable(err))
+    return True, _backend_in_use() or "glfw"
+
+
+# ---------------------------------------------------------------- the renderer
+
+class SceneRenderer:
+    """A lazily created ``mujoco.Renderer`` over a slider model, with heat map and trails.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A slider model (one or many masses). Its visual fields (offscreen buffer size and
+        samples, the floor texture) are changed; its physics is not.
+    width, height : int
+        Frame size in pixels.
+    visual : {"fast", "pretty"}
+        Preset, see ``PRESETS``.
+    camera : str
+        Camera name; "top_down" shows [0, 1]² exactly in a square frame.
+    """
+
+    def __init__(self, model, *, width=480, height=480, visual="fast", camera="top_down"):
+        """Validate and store; no GL context is made until the first frame."""
+        for name, value in (("width", width), ("height", height)):
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f"{name}: expected a positive int (pixels), got {value!r}")
+        if visual not in PRESETS:
+            raise ValueError(f"visual: expected one of {sorted(PRESETS)}, got {visual!r}")
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+            cameras = [model.camera(i).name for i in range(model.ncam)]
+            raise ValueError(f"camera: expected one of the model's cameras {cameras}, "
+                             f"got {camera!r}")
+        self.model = model
+        self.width, self.height = int(width), int(height)
+        self.visual, self.camera = visual, camera
+        self._renderer = None
+        self._max_geom = 0
+        self._texid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXTURE, FLOOR)
+        if self._texid >= 0:
+            self._texture = self._texture_view()
+            self._plain_floor = self._texture.copy()
+        self._cost_version = 0
+        self._uploaded = 0
+
+    def _texture_view(self):
+        """The floor texture's pixels in model.tex_data, a (rows, cols, channels) view."""
+        tid = self._texid
+        w, h, c = (int(self.model.tex_width[tid]), int(self.model.tex_height[tid]),
+                   int(self.model.tex_nchannel[tid]))
+        start = self.model.tex_adr[tid]
+        return self.model.tex_data[start:start + w * h * c].reshape(h, w, c)
+
+    @property
+    def texture_shape(self) -> tuple[int, int]:
+        """(rows, columns) of the floor texture, the resolution a cost map is drawn at."""
+        if self._texid < 0:
+            raise ValueError(f"model: no texture named {FLOOR!r} to draw a cost map on")
+        return self._texture.shape[:2]
+
+    def set_cost(self, values) -> None:
+        """Draw a cost map on the floor: values (rows, cols), top row (y high) 1st; None clears."""
+        if self._texid < 0:
+            raise ValueError(f"model: no texture named {FLOOR!r} to draw a cost map on")
+        if values is None:
+            self._texture[:] = self._plain_floor
+        else:
+            values = np.asarray(values, dtype=float)
+            if values.ndim != 2 or not np.all(np.isfinite(values)):
+                raise ValueError(f"cost map: expected a finite 2-D array, got shape "
+                                 f"{values.shape}")
+            rows, cols = self._texture.shape[:2]
+            if values.shape != (rows, cols):
+                values = _resample(values, rows, cols)
+            rgb = _colorize(values)
+            self._texture[..., :3] = rgb
+        self._cost_version += 1
+
+    def _ensure(self, n_extra_geoms: int):
+        """Create the mujoco.Renderer (first call) or grow it to fit the trail segments."""
+        need = self.model.ngeom + n_extra_geoms + 16
+        if self._renderer is not None and need <= self._max_geom:
+            return self._renderer
+        if self._renderer is not None:
+            self._renderer.close()
+        vis = self.model.vis
+        vis.global_.offwidth = max(vis.global_.offwidth, self.width)
+        vis.global_.offheight = max(vis.global_.offheight, self.height)
+        vis.quality.offsamples = PRESETS[self.visual]["offsamples"]
+        self._max_geom = max(1000, 2 * need)
+        try:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width,
+                                             max_geom=self._max_geom)
+        except Exception as err:  # noqa: BLE001 - re-raised as one clear error
+            self._renderer = None
+            raise _unavailable(err) from err
+        self._uploaded = self._cost_version  # the new context read the current texture
+        return self._renderer
+
+    def render(self, data, trails: Sequence[tuple[np.ndarray, np.ndarray]] = ()) -> np.ndarray:
+        """One frame (height, width, 3) uint8 of ``data``, with trails [(points (n, 2), rgba)]."""
+        n_segments = sum(max(len(points) - 1, 0) for points, _ in trails)
+        renderer = self._ensure(n_segments)
+        if self._uploaded != self._cost_version:
+            context = getattr(renderer, "_mjr_context", None)
+            if context is None:
+                raise RuntimeError("mujoco.Renderer has no _mjr_context: cannot upload the "
+                                   "cost texture with this MuJoCo version")
+            gl_context = getattr(renderer, "_gl_context", None)
+            if gl_context is not None:  # mjr_* calls need the renderer's context current
+                gl_context.make_current()
+            mujoco.mjr_uploadTexture(self.model, context, self._texid)
+            self._uploaded = self._cost_version
+        renderer.update_scene(data, camera=self.camera)
+        scene = renderer.scene
+        for flag, value in PRESETS[self.visual]["flags"].items():
+            scene.flags[flag] = value
+        width = 2.5 * self.height / 480
+        for points, rgba in trails:
+            _add_polyline(scene, points, rgba, width)
+        return renderer.render()
+
+    def close(self) -> None:
+        """Free the GL context (safe to call twice)."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+_ORIGIN = np.zeros(3)
+_IDENTITY = np.eye(3).reshape(-1)
+
+
+def _add_polyline(scene, points, rgba, width):
+    """Append line segments through points (n, 2) at trail height to the scene."""
+    points = np.asarray(points, dtype=float)
+    if len(points) < 2:
+        return
+    xyz = np.empty((len(points), 3))
+    xyz[:, :2] = points
+    xyz[:, 2] = _TRAIL_Z
+    line = mujoco.mjtGeom.mjGEOM_LINE
+    start = scene.ngeom
+    for k in range(len(points) - 1):
+        geom = scene.geoms[start + k]
+        mujoco.mjv_initGeom(geom, line, _ORIGIN, _ORIGIN, _IDENTITY, rgba)
+        mujoco.mjv_connector(geom, line, width, xyz[k], xyz[k + 1])
+    scene.ngeom = start + len(points) - 1
+
+
+# ---------------------------------------------------------------- overlay videos
+
+def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None = None, *,
+                   beta=None, features=None, cost_grid=None, width: int = 480,
+                   height: int = 480, visual: str = "fast", camera: str = "top_down",
+                   trails: bool = True, xml_file=None) -> Iterator[np.ndarray]:
+    """Replay several trajectories together, one mass each: yields frames lazily, one per step.
+
+    Kinematic replay (qpos set, ``mj_forward``, render) in one model with a mass per
+    trajectory, so the demonstrator and its imitators can be compared in one video.
+
+    Parameters
+    ----------
+    trajectories : sequence of arrays of shape (T_k + 1, 2)
+        Positions over time; shorter ones hold their last position.
+    colors : sequence of RGB(A) in [0, 1] or colour names, optional
+        One per trajectory; default ``TRAIL_COLORS``.
+    beta : array of shape (F,), optional
+        Task whose cost f = φᵀβ is drawn on the floor (needs ``features``; default
+        ``ifc.RBFFeatures()``).
+    cost_grid : array of shape (res, res), optional
+        Instead of beta: the cost sampled on the box, indexed [iy, ix] with y ascending (as
+        ``ifc.CostFunction.grid_values`` returns it).
+    width, height, visual, camera : see SceneRenderer
+    trails : bool
+        Draw each mass's path so far.
+    xml_file : path, optional
+        Slider MJCF (default the shipped one).
+
+    Yields
+    ------
+    frame : ndarray of shape (height, width, 3), uint8, a new array each step
+    """
+    paths = [np.asarray(t, dtype=float) for t in trajectories]
+    if not paths:
+        raise ValueError("trajectories: expected at least one (T + 1, 2) array")
+    for k, path in enumerate(paths):
+        if path.ndim != 2 or path.shape[1] != 2 or len(path) < 1:
+            raise ValueError(f"trajectories[{k}]: expected shape (T + 1, 2), got {path.shape}")
+        if not np.all(np.isfinite(path)):
+            raise ValueError(f"trajectories[{k}]: expected finite positions")
+    if beta is not None and cost_grid is not None:
+        raise ValueError("beta, cost_grid: give at most one of them")
+    rgba = [_as_rgba(c) for c in (TRAIL_COLORS if colors is None else colors)]
+    if colors is not None and len(rgba) != len(paths):
+        raise ValueError(f"colors: expected one per trajectory ({len(paths)}), got {len(rgba)}")
+    if colors is None:
+        rgba = [rgba[k % len(rgba)] for k in range(len(paths))]
+    shared, index = build_multi_model(len(paths), xml_file)
+    model = copy.copy(shared)  # the cached model stays untouched
+    for k, geom in enumerate(index.geom):
+        material = model.geom_matid[geom]
+        if material >= 0:
+            model.mat_rgba[material] = rgba[k]
+        else:
+            model.geom_rgba[geom] = rgba[k]
+    scene = SceneRenderer(model, width=width, height=height, visual=visual, camera=camera)
+    if beta is not None or cost_grid is not None:
+        if beta is not None:
+            from ifc import RBFFeatures
+
+            features = RBFFeatures() if features is None else features
+            rows, cols = scene.texture_shape
+            low, high = model.jnt_range[_joint_ids(model, index)].T
+            cost = cost_image(features, beta, low, high, cols, rows)
+        else:
+            cost = np.flipud(np.asarray(cost_grid, dtype=float))
+        scene.set_cost(cost)
+    return _replay(scene, model, index, paths, rgba, trails)
+
+
+def _joint_ids(model, index):
+    """Joint ids of mass 0's (slide_x, slide_y), from their qpos addresses."""
+    return np.array([np.flatnonzero(model.jnt_qposadr == a)[0] for a in index.qpos[0]])
+
+
+def _replay(scene, model, index, paths, rgba, trails):
+    """The frames of render_overlay, one per step, closing the GL context at the end."""
+    data = mujoco.MjData(model)
+    n_frames = max(len(p) for p in paths)
+    trail_rgba = [np.append(c[:3] * 0.8, np.float32(0.9)).astype(np.float32) for c in rgba]
+    try:
+        for t in range(n_frames):
+            steps = [min(t, len(p) - 1) for p in paths]
+            qpos = np.stack([p[s] for p, s in zip(paths, steps)])
+            data.qpos[index.qpos.reshape(-1)] = qpos.reshape(-1)
+            mujoco.mj_forward(model, data)
+            lines = [(p[:s + 1], c) for p, s, c in zip(paths, steps, trail_rgba)] if trails else ()
+            yield scene.render(data, lines)
+    finally:
+        scene.close()

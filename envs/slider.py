@@ -1,0 +1,295 @@
+"""``SliderEnv``: the 2-DoF MuJoCo slider body as a gymnasium env (registered as ifc/Slider-v0)."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from ifc import RBFFeatures
+
+from .model import ACTUATORS, DIVERGENCE_SLICE, JOINTS, build_model, raise_if_unstable
+from .options import KEEP_TASK, parse_reset_options
+
+__all__ = ["SliderEnv"]
+
+_mj_step = mujoco.mj_step  # one global lookup less per step
+_NO_FLAGS = np.zeros(2, dtype=bool)  # copied for each step's info (copy is cheaper than zeros)
+_TRAIL_RGBA = np.array([0.68, 0.16, 0.12, 0.9], dtype=np.float32)
+
+
+class SliderEnv(gymnasium.Env):
+    """A point mass on two slide joints, driven by commanded velocities (``ifc/Slider-v0``).
+
+    ## Description
+    The body of the benchmark of Mangin & Oudeyer (2012): an agent whose state q lies in
+    the state space Q = [0, 1]² (section 4) and whose actions are motions in that space. A
+    MuJoCo point mass (body ``mass``, 0.1 kg) slides on the joints ``slide_x`` and
+    ``slide_y``, each limited to [0, 1], and is driven by the velocity servos ``vel_x`` and
+    ``vel_y`` (kv = 20 N·s/m, so the velocity follows the command with a 5 ms lag). The
+    demonstrator of equation 1 is the policy dq/dt = −λ J(q)ᵀ β (``envs.DemonstratorPolicy``).
+
+    The env is the body only: a task (a cost function f(q) = φ(q)ᵀ β on ``features``) is
+    optional and only shapes the reward. Physics lives in ``assets/slider.xml``
+    (implicitfast integrator, timestep 0.002 s); the walls engage 1 cm before the end of the
+    range, so the position never leaves [0, 1]².
+
+    ## Action Space
+    ``Box(-2.0, 2.0, (2,), float64)``, from the actuators' ``ctrlrange``: the commanded
+    velocity, held for one control step (``dt`` = timestep × frame_skip = 0.02 s).
+
+    | Num | Action                       | Control Min | Control Max | Name (in XML) | Joint     | Type (Unit)    |
+    |-----|------------------------------|-------------|-------------|---------------|-----------|----------------|
+    | 0   | commanded velocity along x   | -2          | 2           | vel_x         | slide_x   | velocity (m/s) |
+    | 1   | commanded velocity along y   | -2          | 2           | vel_y         | slide_y   | velocity (m/s) |
+
+    A finite action outside the range is clamped to it by MuJoCo (``ctrllimited``), as in
+    Gymnasium's MuJoCo envs, and ``info["action_clipped"]`` says which component was.
+    An action of the wrong shape or with a non-finite value raises ``ValueError``.
+
+    ## Observation Space
+    ``Box(0.0, 1.0, (2,), float64)``, from the joints' ``range``: the position q, a new array
+    each step (it shares no memory with the simulation).
+
+    | Num | Observation           | Min | Max | Name (in XML) | Joint | Type (Unit)  |
+    |-----|-----------------------|-----|-----|---------------|-------|--------------|
+    | 0   | x position of mass    | 0   | 1   | slide_x       | slide | position (m) |
+    | 1   | y position of mass    | 0   | 1   | slide_y       | slide | position (m) |
+
+    ## Rewards
+    With a task (set through ``reset(options=...)``), section 3.1's objective:
+
+        reward = −( f(q_{t+1}) + α ‖(q_{t+1} − q_t) / dt‖² ),   f(q) = φ(q)ᵀ β,
+
+    with the terms in ``info``: ``reward_cost`` = −f(q_{t+1}) and ``reward_velocity`` =
+    −α‖v‖², v being the velocity realised over the control step (m/s). Without a task the
+    reward is 0 and these keys are absent.
+
+    ## Starting State
+    ``options["qpos"]`` (shape (2,), inside [0, 1]², bounds included; else ``ValueError``),
+    or a position drawn uniformly in [0, 1]² from ``self.np_random``; zero velocity.
+    The task: ``options["beta"]`` (F,), or ``options["dictionary"]`` (F, K) with
+    ``options["coefficients"]`` (K,), giving β = D a (section 3.3); ``options["beta"] =
+    None`` clears it; without these keys the current task is kept.
+
+    ## Episode End
+    The episode never terminates. It is truncated by ``TimeLimit`` after
+    ``max_episode_steps`` = 100 steps (2 s) when made with ``gymnasium.make``.
+
+    ## Info
+    At every step: ``limit_active``, bool (2,), whether the limit of ``slide_x`` / ``slide_y``
+    was active (a constraint MuJoCo instantiated) during any physics substep of the step,
+    read from the position history of the ``pos_x`` / ``pos_y`` sensors; ``action_clipped``,
+    bool (2,). With a task, also the reward terms above. A transition with a limit active or
+    a clipped command is one that equation 1 cannot explain: the learners mask it. A
+    numerical instability raises ``envs.SimulationInstabilityError`` rather than returning
+    the state MuJoCo reset to.
+
+    ## Arguments
+    ``gymnasium.make("ifc/Slider-v0", **kwargs)`` after ``import envs`` (or the id
+    ``"envs:ifc/Slider-v0"``), or ``SliderEnv(**kwargs)``:
+
+    | Parameter     | Type                | Default      | Description |
+    |---------------|---------------------|--------------|-------------|
+    | `xml_file`    | str or path         | `None`       | MJCF of the body; None for the shipped `assets/slider.xml`. It must name the body `mass`, joints `slide_x`, `slide_y` and actuators `vel_x`, `vel_y`, with nq = nu = 2 |
+    | `frame_skip`  | int                 | `10`         | Physics steps per control step; dt = timestep × frame_skip (s) |
+    | `features`    | ifc.RBFFeatures     | `None`       | Features φ of the task's cost; None for `RBFFeatures()` (5 × 5 grid, F = 25) |
+    | `alpha`       | float               | `1.0`        | Weight α of the velocity penalty in the reward (s²/m²) |
+    | `render_mode` | str                 | `None`       | None or `"rgb_array"` (top-down frames with heat map and trail) |
+    | `width`       | int                 | `480`        | Frame width (pixels) |
+    | `height`      | int                 | `480`        | Frame height (pixels) |
+    | `camera`      | str                 | `"top_down"` | Camera to render from: `"top_down"` (orthographic, shows [0, 1]² exactly when square) or `"oblique"` |
+    | `visual`      | str                 | `"fast"`     | `"fast"` (no shadows, reflections or MSAA, for bulk video) or `"pretty"` |
+
+    ## Version History
+    * v0: Initial version: position observation, velocity actuators, limit mask in info.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, xml_file=None, frame_skip=10, features=None, alpha=1.0,
+                 render_mode=None, width=480, height=480, camera="top_down", visual="fast"):
+        """Build the model and spaces (see the class docstring for the arguments)."""
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode: expected None or one of "
+                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+        alpha = float(alpha)
+        if not math.isfinite(alpha) or alpha < 0:
+            raise ValueError(f"alpha: expected a finite value >= 0, got {alpha}")
+        features = RBFFeatures() if features is None else features
+        if getattr(features, "n_states", None) != len(JOINTS):
+            raise ValueError(f"features: expected ifc features over {len(JOINTS)} states "
+                             f"(e.g. ifc.RBFFeatures()), got {features!r}")
+        self.model, self._index = build_model(xml_file, frame_skip)
+        if self.model.nq != 2 or self.model.nu != 2:
+            raise ValueError(f"xml_file: expected one mass (nq = nu = 2), got nq = "
+                             f"{self.model.nq}, nu = {self.model.nu}")
+        if not self._index.packed:
+            raise ValueError(f"xml_file: expected qpos = {JOINTS} and ctrl = {ACTUATORS} "
+                             f"in that order")
+        self.data = mujoco.MjData(self.model)
+        self.frame_skip = int(frame_skip)
+        self.features = features
+        self.alpha = alpha
+        self.dt = float(self.model.opt.timestep) * self.frame_skip
+        fps = 1.0 / self.dt
+        self.metadata = {**self.metadata,
+                         "render_fps": round(fps) if abs(fps - round(fps)) < 1e-9 else fps}
+
+        joint_range = self.model.jnt_range[[self.model.joint(j).id for j in JOINTS]]
+        ctrl_range = self.model.actuator_ctrlrange[[self.model.actuator(a).id
+                                                    for a in ACTUATORS]]
+        self._low, self._high = joint_range[:, 0].copy(), joint_range[:, 1].copy()
+        self.observation_space = spaces.Box(self._low, self._high, dtype=np.float64)
+        self.action_space = spaces.Box(ctrl_range[:, 0].copy(), ctrl_range[:, 1].copy(),
+                                       dtype=np.float64)
+        self._ctrl_bounds = tuple(ctrl_range.ravel().tolist())  # lo_x, hi_x, lo_y, hi_y
+        # live view of the three divergence counters; compared as bytes, the cheapest test
+        self._divergence = memoryview(self.data.warning.number[DIVERGENCE_SLICE])
+        self._no_divergence = self._divergence.tobytes()
+        self._ctrl, self._qpos = self.data.ctrl, self.data.qpos  # views, for the step loop
+        self._limit_bounds = _limit_bounds(self._index)
+        self._beta = None
+        self._q = [0.0, 0.0]  # last position, as floats (for the velocity term)
+
+        self.render_mode = render_mode
+        self._scene = None
+        self._trail = None
+        if render_mode is not None:
+            from .render import SceneRenderer  # validates width, height, camera, visual
+
+            self._scene = SceneRenderer(self.model, width=width, height=height,
+                                        visual=visual, camera=camera)
+
+    @property
+    def beta(self):
+        """The current task's β, shape (F,), a copy; None without a task."""
+        return None if self._beta is None else self._beta.copy()
+
+    @property
+    def ctrl_range(self) -> np.ndarray:
+        """Actuator ranges [[lo, hi] for vel_x, vel_y], shape (2, 2), m/s (a copy)."""
+        return np.stack([self.action_space.low, self.action_space.high], axis=1)
+
+    def cost(self, q) -> np.ndarray:
+        """f(q) = φ(q)ᵀβ of the current task: (..., 2) -> (...); ValueError without a task."""
+        if self._beta is None:
+            raise ValueError("cost: no task set; pass options={'beta': ...} to reset()")
+        return self.features.phi(q) @ self._beta
+
+    def reset(self, *, seed=None, options=None):
+        """Start an episode at options['qpos'] (or at random) with an optional new task."""
+        super().reset(seed=seed)
+        qpos, beta = parse_reset_options(options, features=self.features, low=self._low,
+                                         high=self._high)
+        if qpos is None:
+            qpos = self.np_random.uniform(self._low, self._high)
+        if beta is not KEEP_TASK:
+            self._set_task(beta)
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos
+        mujoco.mj_forward(self.model, self.data)
+        self._q = self.data.qpos.tolist()
+        if self._scene is not None:
+            self._trail = [self._q]
+        info = {}
+        if self._beta is not None:
+            info["reward_cost"] = -float(self.cost(self.data.qpos))
+        return self.data.qpos.copy(), info
+
+    def _set_task(self, beta):
+        """Make β (F,) the task, or None for none; redraw the floor's heat map if rendering."""
+        self._beta = None if beta is None else np.array(beta, dtype=np.float64)
+        if self._scene is not None:
+            from .render import cost_image
+
+            if self._beta is None:
+                self._scene.set_cost(None)
+            else:
+                rows, cols = self._scene.texture_shape
+                self._scene.set_cost(cost_image(self.features, self._beta, self._low,
+                                                self._high, cols, rows))
+
+    def step(self, action):
+        """Hold the commanded velocity for frame_skip physics steps: (q, r, False, False, info)."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (2,):
+            raise ValueError(f"action: expected shape (2,) (commanded velocities of "
+                             f"{ACTUATORS}, m/s), got shape {action.shape}")
+        x, y = action.tolist()
+        lo_x, hi_x, lo_y, hi_y = self._ctrl_bounds
+        if lo_x <= x <= hi_x and lo_y <= y <= hi_y:
+            clipped = _NO_FLAGS.copy()
+        else:
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError(f"action: expected finite velocities, got {[x, y]}")
+            clipped = np.array([not lo_x <= x <= hi_x, not lo_y <= y <= hi_y])
+        ctrl, data = self._ctrl, self.data
+        ctrl[0] = x
+        ctrl[1] = y
+        _mj_step(self.model, data, nstep=self.frame_skip)
+        q = self._qpos.copy()
+        qx, qy = position = q.tolist()
+        if (self._divergence.tobytes() != self._no_divergence
+                or not (math.isfinite(qx) and math.isfinite(qy))):
+            raise_if_unstable(self.model, data)
+        if data.maxuse_efc:  # some constraint, so maybe a joint limit, was active
+            limit = self._limit_active()
+            data.maxuse_efc = 0  # a high-water mark: re-arm it (mj_resetData zeroes it too)
+        else:
+            limit = _NO_FLAGS.copy()
+        info = {"limit_active": limit, "action_clipped": clipped}
+        reward = 0.0
+        if self._beta is not None:
+            px, py = self._q
+            vx, vy = (qx - px) / self.dt, (qy - py) / self.dt
+            reward_cost = -float(self.features.phi(q) @ self._beta)
+            reward_velocity = -self.alpha * (vx * vx + vy * vy)
+            info["reward_cost"] = reward_cost
+            info["reward_velocity"] = reward_velocity
+            reward = reward_cost + reward_velocity
+            self._q = position
+        if self._trail is not None:
+            self._trail.append(position)
+        return q, reward, False, False, info
+
+    def _limit_active(self):
+        """MassIndex.limit_active for this one mass, in plain Python (a few µs cheaper)."""
+        if self._limit_bounds is None:
+            return self._index.limit_active(self.data)[0]
+        history = self.data.history
+        flags = []
+        for samples, low, high, margin in self._limit_bounds:
+            q = history[samples].tolist()
+            # min(q) - low == min(q - low) exactly: rounding is monotonic
+            flags.append(min(q) - low < margin or high - max(q) < margin)
+        return np.array(flags)
+
+    def render(self):
+        """The current frame (height, width, 3) uint8 with heat map, mass and trail, or None."""
+        if self._scene is None:
+            gymnasium.logger.warn("render() called with render_mode=None; pass "
+                                  "render_mode='rgb_array' to the env to get frames")
+            return None
+        trail = [] if self._trail is None else [(np.asarray(self._trail), _TRAIL_RGBA)]
+        return self._scene.render(self.data, trail)
+
+    def close(self):
+        """Free the renderer's GL context, if one was created."""
+        if self._scene is not None:
+            self._scene.close()
+
+
+def _limit_bounds(index):
+    """[(history slice, range low, range high, margin)] per joint, if the samples are contiguous."""
+    bounds = []
+    for j, samples in enumerate(index.position_history[0]):
+        if np.any(np.diff(samples) != 1):
+            return None
+        bounds.append((slice(int(samples[0]), int(samples[-1]) + 1),
+                       float(index.range_low[0, j, 0]), float(index.range_high[0, j, 0]),
+                       float(index.margin[0, j, 0])))
+    return bounds

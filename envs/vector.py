@@ -1,0 +1,200 @@
+"""``SliderVectorEnv``: N sliders as one gymnasium VectorEnv over a single multi-mass MjModel.
+
+Registered as the ``vector_entry_point`` of ``ifc/Slider-v0``::
+
+    envs = gymnasium.make_vec("ifc/Slider-v0", num_envs=8, vectorization_mode="vector_entry_point")
+
+Each sub-env behaves as a ``SliderEnv`` wrapped in ``TimeLimit``; one ``mj_step`` advances all
+of them. Autoreset follows gymnasium's default, next-step mode: the step after a sub-env
+truncates resets it (its action is ignored, reward 0, ``terminated = truncated = False``),
+to a random start and with the task it had.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ifc import RBFFeatures
+
+from .multi import MultiSlider
+from .options import KEEP_TASK, parse_reset_options
+
+__all__ = ["SliderVectorEnv"]
+
+
+class SliderVectorEnv(VectorEnv):
+    """N independent sliders stepped together (see ``SliderEnv`` for one sub-env's documentation).
+
+    Parameters
+    ----------
+    num_envs : int
+        N, the number of sub-envs (masses).
+    max_episode_steps : int
+        Steps after which a sub-env is truncated (``make_vec`` passes the registered 100).
+    xml_file, frame_skip, features, alpha :
+        As for ``SliderEnv``.
+    render_mode : None
+        Rendering is not offered here; use ``envs.render_overlay`` on recorded positions.
+
+    Notes
+    -----
+    ``reset(options=...)`` takes ``qpos`` (N, 2), ``beta`` (N, F) or (F,), or ``dictionary``
+    (F, K) with ``coefficients`` (N, K) or (K,), and gymnasium's ``reset_mask`` (bool (N,)) to
+    reset only some sub-envs. ``reset(seed=s)`` seeds the one generator that draws all
+    random starts. ``info`` holds, per key, an (N, ...) array and a bool (N,) mask ``_key``
+    saying which sub-envs have the entry: ``limit_active`` (N, 2), ``action_clipped``
+    (N, 2), and, for sub-envs with a task, ``reward_cost`` and ``reward_velocity`` (N,).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs=1, max_episode_steps=100, xml_file=None, frame_skip=10,
+                 features=None, alpha=1.0, render_mode=None):
+        """Build the N-mass model and the batched spaces (see the class docstring)."""
+        if render_mode is not None:
+            raise ValueError(f"render_mode: SliderVectorEnv does not render (got "
+                             f"{render_mode!r}); render recorded positions with "
+                             f"envs.render_overlay, or use SliderEnv(render_mode='rgb_array')")
+        for name, value in (("num_envs", num_envs), ("max_episode_steps", max_episode_steps)):
+            if isinstance(value, bool) or int(value) != value or value < 1:
+                raise ValueError(f"{name}: expected an int >= 1, got {value!r}")
+        alpha = float(alpha)
+        if not math.isfinite(alpha) or alpha < 0:
+            raise ValueError(f"alpha: expected a finite value >= 0, got {alpha}")
+        features = RBFFeatures() if features is None else features
+        if getattr(features, "n_states", None) != 2:
+            raise ValueError(f"features: expected ifc features over 2 states, got {features!r}")
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.features = features
+        self.alpha = alpha
+        self.render_mode = None
+        self.sim = MultiSlider(self.num_envs, xml_file=xml_file, frame_skip=frame_skip)
+        self.dt = self.sim.dt
+        self.single_observation_space = spaces.Box(self.sim.low, self.sim.high,
+                                                   dtype=np.float64)
+        self.single_action_space = spaces.Box(self.sim.ctrl_low, self.sim.ctrl_high,
+                                              dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        n, f = self.num_envs, features.n_features
+        self._betas = np.zeros((n, f))
+        self._has_task = np.zeros(n, dtype=bool)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._started = False
+
+    @property
+    def betas(self) -> np.ndarray:
+        """Each sub-env's task β, (N, F) (a copy; rows without a task are zero)."""
+        return self._betas.copy()
+
+    @property
+    def has_task(self) -> np.ndarray:
+        """Which sub-envs have a task, bool (N,) (a copy)."""
+        return self._has_task.copy()
+
+    def reset(self, *, seed=None, options=None):
+        """Reset all sub-envs (or those in options['reset_mask']); returns (obs (N, 2), info)."""
+        super().reset(seed=seed)
+        mask = None
+        if options is not None and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"])
+            if mask.shape != (self.num_envs,) or mask.dtype != bool or not mask.any():
+                raise ValueError(f"options['reset_mask']: expected a bool array of shape "
+                                 f"({self.num_envs},) with at least one True, got "
+                                 f"{mask.dtype} {mask.shape}")
+        qpos, beta = parse_reset_options(options, features=self.features, low=self.sim.low,
+                                         high=self.sim.high, n=self.num_envs,
+                                         extra_keys=("reset_mask",))
+        which = np.ones(self.num_envs, dtype=bool) if mask is None else mask
+        if qpos is None:
+            qpos = np.empty((self.num_envs, 2))
+            qpos[which] = self.np_random.uniform(self.sim.low, self.sim.high,
+                                                 size=(int(which.sum()), 2))
+        if beta is not KEEP_TASK:
+            self._betas[which] = 0.0 if beta is None else beta[which]
+            self._has_task[which] = beta is not None
+        if mask is None or not self._started:
+            if not self._started and mask is not None:
+                qpos[~which] = (self.sim.low + self.sim.high) / 2  # never-started sub-envs
+            self.sim.reset(qpos)
+            self._started = True
+        else:
+            self.sim.place(which, qpos[which])
+        self._steps[which] = 0
+        self._autoreset[which] = False
+        obs = self.sim.qpos.copy()
+        return obs, self._info(which, None, None, None)
+
+    def step(self, actions):
+        """Step every sub-env; those that ended at the last step are reset instead (next-step)."""
+        if not self._started:
+            raise RuntimeError("step: call reset() before step()")
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_envs, 2):
+            raise ValueError(f"actions: expected shape ({self.num_envs}, 2) (commanded "
+                             f"velocities, m/s), got {actions.shape}")
+        if not np.isfinite(actions).all():
+            bad = np.flatnonzero(~np.isfinite(actions).all(axis=1))
+            raise ValueError(f"actions: expected finite velocities; sub-env(s) "
+                             f"{bad.tolist()} got {actions[bad].tolist()}")
+        clipped = (actions < self.sim.ctrl_low) | (actions > self.sim.ctrl_high)
+        before = self.sim.qpos.copy()
+        resetting = self._autoreset.copy()
+        limit = self.sim.step(actions)
+        stepped = ~resetting
+        if resetting.any():  # next-step autoreset: these sub-envs restart instead of moving
+            starts = self.np_random.uniform(self.sim.low, self.sim.high,
+                                            size=(int(resetting.sum()), 2))
+            self.sim.place(resetting, starts)
+            self._steps[resetting] = 0
+            limit[resetting] = False
+            clipped[resetting] = False
+        after = self.sim.qpos.copy()
+        self._steps[stepped] += 1
+        rewards = np.zeros(self.num_envs)
+        costs = velocity_costs = None
+        tasked = stepped & self._has_task
+        if tasked.any():
+            velocity = (after - before) / self.dt
+            costs = np.where(tasked, np.einsum("nf,nf->n", self.features.phi(after),
+                                               self._betas), 0.0)
+            velocity_costs = np.where(tasked, self.alpha * np.einsum("ns,ns->n", velocity,
+                                                                     velocity), 0.0)
+            rewards = np.where(tasked, -(costs + velocity_costs), 0.0)
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        truncated = stepped & (self._steps >= self.max_episode_steps)
+        self._autoreset = terminated | truncated
+        info = self._info(tasked, limit, clipped, (costs, velocity_costs))
+        return after, rewards, terminated, truncated, info
+
+    def _info(self, tasked, limit, clipped, terms):
+        """Vector info dict: each key with its bool (N,) presence mask ``_key``."""
+        n = self.num_envs
+        everyone = np.ones(n, dtype=bool)
+        if limit is None:  # reset: no transition yet
+            info = {}
+            if (tasked & self._has_task).any():
+                with_task = tasked & self._has_task
+                cost = np.einsum("nf,nf->n", self.features.phi(self.sim.qpos), self._betas)
+                info["reward_cost"] = np.where(with_task, -cost, 0.0)
+                info["_reward_cost"] = with_task
+            return info
+        info = {"limit_active": limit, "_limit_active": everyone,
+                "action_clipped": clipped, "_action_clipped": everyone.copy()}
+        costs, velocity_costs = terms
+        if costs is not None:
+            info["reward_cost"] = -costs
+            info["_reward_cost"] = tasked.copy()
+            info["reward_velocity"] = -velocity_costs
+            info["_reward_velocity"] = tasked.copy()
+        return info
+
+    def close_extras(self, **kwargs):
+        """Nothing to free: the model and data go with the object."""
