@@ -1,12 +1,242 @@
-"""The ``ifc-bench`` command line."""
+"""The ``ifc-bench`` command line: reproduce, or its steps record, fit and evaluate."""
 
+from __future__ import annotations
+
+import argparse
+import math
 import sys
+import time
+from pathlib import Path
+
+from .dataset import DatasetError
+from .experiments import Config
+
+__all__ = ["main"]
+
+QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}
+"""The reduced run of ``--quick``: under a minute, for the tests."""
+
+
+class UsageError(Exception):
+    """A user error on the command line: one line on stderr, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(message)
+
+
+class Progress:
+    """Stage messages on stderr, numbered, with the elapsed time; a bar on a terminal."""
+
+    def __init__(self, total, quiet=False):
+        self.total, self.done, self.quiet = total, 0, quiet
+        self.start = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, message):
+        self.done += 1
+        if self.quiet:
+            return
+        width = 24
+        filled = min(width, round(width * self.done / self.total))
+        bar = "#" * filled + "-" * (width - filled)
+        line = (f"[{bar}] {min(self.done, self.total)}/{self.total} {message} "
+                f"({time.perf_counter() - self.start:.1f} s)")
+        if self.tty:
+            sys.stderr.write("\r\033[K" + line)
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+    def close(self):
+        if self.tty and not self.quiet:
+            sys.stderr.write("\n")
+
+
+def _int_in(name, low, high=None):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: expected an integer, got {text!r}") from None
+        if value < low or (high is not None and value > high):
+            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"{name}: expected {bounds}, got {value}")
+        return value
+    return parse
+
+
+def _noise_levels(text):
+    try:
+        levels = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--noise: expected comma-separated numbers, got {text!r}") from None
+    bad = [v for v in levels if not (math.isfinite(v) and 0 <= v <= 0.1)]
+    if bad or not levels:
+        raise argparse.ArgumentTypeError(
+            f"--noise: expected levels in [0, 0.1] (state units), got {text!r}")
+    return levels
+
+
+def _config_options(parser):
+    parser.add_argument("--seed", type=_int_in("--seed", 0), default=0,
+                        help="random seed (default 0); the same seed gives the same numbers")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a reduced run for tests and smoke checks: {QUICK}")
+    parser.add_argument("--n-train", type=_int_in("--n-train", 1, 100_000), metavar="N",
+                        help="training demonstrations (default 200)")
+    parser.add_argument("--n-test", type=_int_in("--n-test", 1, 100_000), metavar="M",
+                        help="evaluation tasks (default 100)")
+    parser.add_argument("--n-steps", type=_int_in("--n-steps", 2, 100_000), metavar="T",
+                        help="control steps per trajectory (default 100)")
+    parser.add_argument("--n-components", type=_int_in("--n-components", 1, 25), metavar="K",
+                        help="primitives the learners look for (default 6)")
+    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
+                        help="observation noise levels, state units (default 0,0.0005,0.002)")
+
+
+def _config(args) -> Config:
+    values = dict(QUICK) if args.quick else {}
+    for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
+                          ("n_components", "n_components"), ("noise_levels", "noise")):
+        if getattr(args, option) is not None:
+            values[field] = getattr(args, option)
+    config = Config(seed=args.seed, **values)
+    if config.n_components > config.n_train:
+        raise UsageError(f"--n-components: expected K <= N = {config.n_train} "
+                         f"training demonstrations, got {config.n_components}")
+    return config
+
+
+def _parser():
+    parser = _Parser(prog="ifc-bench", description=__doc__)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    p = sub.add_parser("reproduce", help="record, fit, evaluate, figures and videos: all of it")
+    p.add_argument("--out", type=Path, default=Path("results"),
+                   help="results directory (default ./results), replaced only when complete")
+    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _config_options(p)
+    p = sub.add_parser("record", help="record the training demonstrations")
+    p.add_argument("--out", type=Path, default=Path("results/demos.npz"))
+    _config_options(p)
+    p = sub.add_parser("fit", help="fit the learners on a dataset")
+    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"))
+    p.add_argument("--out", type=Path, default=Path("results/models.npz"))
+    _config_options(p)
+    p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
+    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"))
+    p.add_argument("--models", type=Path, default=Path("results/models.npz"))
+    p.add_argument("--out", type=Path, default=Path("results"))
+    _config_options(p)
+    p = sub.add_parser("figures", help="draw the figures from a results directory")
+    p.add_argument("--results", type=Path, default=Path("results"))
+    p = sub.add_parser("video", help="render the MuJoCo videos from a results directory")
+    p.add_argument("--results", type=Path, default=Path("results"))
+    p.add_argument("--max-videos", type=_int_in("--max-videos", 1, 64), default=8)
+    return parser
+
+
+def _check_dataset_matches(dataset, config: Config):
+    if len(dataset) != config.n_train or dataset.positions.shape[1] - 1 != config.n_steps:
+        raise UsageError(
+            f"--dataset: holds {len(dataset)} demonstrations of {dataset.positions.shape[1] - 1} "
+            f"steps, but the options ask for N={config.n_train}, T={config.n_steps}; pass the "
+            f"same options as to 'ifc-bench record'")
+
+
+def _report(out: Path, results):
+    """report.md and report.html, linking the figures and videos present in ``out``."""
+    from . import pipeline
+    from .experiments import N_EXAMPLES
+    from .figures import FIGURES
+    from .videos import existing_videos
+    n_tasks = min(N_EXAMPLES, results["config"]["n_test"])
+    pipeline.write_report(out, results,
+                          [(title, name) for name, title in FIGURES.items() if (out / name).is_file()],
+                          existing_videos(out, n_tasks))
+
+
+def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
+    from .figures import make_figures
+    from .videos import make_videos
+    if figures:
+        make_figures(out)
+        progress("figures")
+    if videos:
+        made = make_videos(out, max_videos=max_videos)
+        progress(f"{sum(p.suffix == '.mp4' for p in made)} videos")
+
+
+def _run(args):
+    from . import pipeline
+    if args.command in ("figures", "video"):
+        from .figures import ResultsDir
+        results = ResultsDir(args.results).results
+        progress = Progress(2)
+        _pictures(args.results, progress, figures=args.command == "figures",
+                  videos=args.command == "video",
+                  max_videos=getattr(args, "max_videos", 8))
+        _report(args.results, results)
+        progress(f"report → {args.results / 'report.html'}")
+        progress.close()
+        return
+    config = _config(args)
+    if args.command == "record":
+        progress = Progress(1)
+        dataset = pipeline.record(config)
+        pipeline.save_dataset(args.out, dataset)
+        progress(f"recorded {len(dataset)} demonstrations → {args.out}")
+    elif args.command == "fit":
+        dataset = pipeline.load_dataset(args.dataset)
+        _check_dataset_matches(dataset, config)
+        progress = Progress(2 * len(config.noise_levels) + 1)
+        fitted = pipeline.fit(dataset, config, progress)
+        pipeline.save_models(args.out, fitted, config)
+        progress(f"models → {args.out}")
+    elif args.command == "evaluate":
+        dataset = pipeline.load_dataset(args.dataset)
+        _check_dataset_matches(dataset, config)
+        fitted = pipeline.load_models(args.models, config)
+        progress = Progress(2 * len(config.noise_levels) + 2)
+        results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
+        pipeline.save_samples(args.out / "samples.npz", samples)
+        pipeline.write_json_atomic(args.out / "results.json", results)
+        _report(args.out, results)
+        progress(f"results → {args.out / 'results.json'}")
+    else:  # reproduce
+        progress = Progress(4 * len(config.noise_levels) + 5 - args.no_videos)
+        with pipeline.staged_directory(args.out) as stage:
+            dataset = pipeline.record(config)
+            pipeline.save_dataset(stage / "demos.npz", dataset)
+            progress(f"recorded {len(dataset)} demonstrations")
+            fitted = pipeline.fit(dataset, config, progress)
+            pipeline.save_models(stage / "models.npz", fitted, config)
+            results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
+            pipeline.save_samples(stage / "samples.npz", samples)
+            pipeline.write_json_atomic(stage / "results.json", results)
+            _pictures(stage, progress, videos=not args.no_videos)
+            _report(stage, results)
+        progress(f"results → {args.out}/ (results.json, report.html)")
+    progress.close()
 
 
 def main(argv=None):
-    """Entry point of ``ifc-bench``."""
-    print("ifc-bench: the reproduction is not implemented yet", file=sys.stderr)
-    return 2
+    """Entry point of ``ifc-bench``; returns the exit code."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            raise UsageError("expected a command: reproduce, record, fit or evaluate")
+        _run(args)
+    except UsageError as exc:
+        print(f"ifc-bench: error: {exc}", file=sys.stderr)
+        return 2
+    except DatasetError as exc:
+        print(f"ifc-bench: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
 
 
 if __name__ == "__main__":

@@ -5,6 +5,12 @@ velocity y_{t+1} = (q_{t+1} − q_t)/δt and the regressor block Φ_t = −λ J(
 Y = Φ β (equation 2). Transitions marked in the mask are dropped. Every learner works on the
 sufficient statistics G = ΦᵀΦ (F×F), h = ΦᵀY (F), YᵀY and the sample count, so its cost per
 iteration does not depend on the trajectories' length.
+
+A real body does not move at the commanded velocity at once. With ``response`` = (h_0, ...,
+h_m), the taps of a linear actuator's discrete response, the velocity realized over transition
+t is y_t = Σ_k h_k u_{t−k} (commands before the first are 0: the body starts at rest), and Φ_t
+becomes Σ_k h_k (−λ J(q_{t−k})ᵀ). A transition whose m predecessors include a masked one is
+dropped as well. The default (1,) is the paper's first-order agent.
 """
 
 from __future__ import annotations
@@ -25,6 +31,25 @@ def _check_lam(lam):
     if not np.isfinite(lam) or lam <= 0:
         raise ValueError(f"lam: expected a finite value > 0, got {lam}")
     return lam
+
+
+def _check_response(response):
+    response = np.atleast_1d(np.asarray(response, dtype=float))
+    if response.ndim != 1 or not np.all(np.isfinite(response)) or response.size < 1:
+        raise ValueError(f"response: expected a finite 1-D sequence of taps, got {response!r}")
+    return response
+
+
+def _apply_response(jac, keep, response):
+    """Σ_k h_k J(q_{t−k}) along time, and the transitions that still count: (N, T, ...)."""
+    if response.size == 1 and response[0] == 1.0:
+        return jac, keep
+    out = response[0] * jac
+    valid = keep.copy()
+    for k in range(1, response.size):
+        out[:, k:] += response[k] * jac[:, :-k]
+        valid[:, k:] &= keep[:, :-k]
+    return out, valid
 
 
 def _transitions(positions, dt, mask, n_states, index=None):
@@ -54,7 +79,7 @@ def _transitions(positions, dt, mask, n_states, index=None):
     return q[:-1], (q[1:] - q[:-1]) / dt, keep
 
 
-def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0):
+def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0, response=(1.0,)):
     """Y and Φ of equation 2 for one trajectory, masked transitions dropped.
 
     Returns
@@ -67,7 +92,9 @@ def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0):
     lam = _check_lam(lam)
     q, y, keep = _transitions(trajectory.positions, trajectory.dt, trajectory.mask,
                               features.n_states)
-    jac = features.jacobian(q[keep])                       # (M, F, S)
+    jac, keep = _apply_response(features.jacobian(q)[None], keep[None],
+                                _check_response(response))
+    jac, keep = jac[0][keep[0]], keep[0]                    # (M, F, S)
     phi = -lam * np.swapaxes(jac, 1, 2).reshape(-1, features.n_features)
     return y[keep].reshape(-1), phi
 
@@ -132,20 +159,22 @@ class DemoStats:
 
 
 def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.0,
-               positions=None, mask=None, dt=None) -> DemoStats:
+               positions=None, mask=None, dt=None, response=(1.0,)) -> DemoStats:
     """Sufficient statistics of each demonstration (equation 2, then ΦᵀΦ, ΦᵀY, YᵀY).
 
     Either ``trajectories`` (a sequence of Trajectory), or ``trajectories=None`` with the
-    batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``.
+    batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``. ``response``: the
+    actuator's velocity-response taps (module docstring); default the first-order agent.
     """
     lam = _check_lam(lam)
+    response = _check_response(response)
     if trajectories is not None:
         if isinstance(trajectories, Trajectory):
             trajectories = [trajectories]
         if not len(trajectories):
             raise ValueError("trajectories: expected at least one demonstration, got none")
         return DemoStats.concatenate([
-            _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, offset=i)
+            _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, response, i)
             for i, t in enumerate(trajectories)])
     if positions is None or mask is None or dt is None:
         raise ValueError("demo_stats: expected trajectories, or positions, mask and dt")
@@ -154,17 +183,18 @@ def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.
     if positions.ndim != 3 or mask.shape != positions.shape[:1] + (positions.shape[1] - 1,):
         raise ValueError(f"positions, mask: expected shapes (N, T + 1, S) and (N, T), "
                          f"got {positions.shape} and {mask.shape}")
-    return _batched_stats(positions, mask, dt, features, lam)
+    return _batched_stats(positions, mask, dt, features, lam, response)
 
 
-def _batched_stats(positions, mask, dt, features, lam, offset=0):
+def _batched_stats(positions, mask, dt, features, lam, response, offset=0):
     """DemoStats of equal-length trajectories: (N, T + 1, S), (N, T)."""
     n, s = positions.shape[0], features.n_states
     qs, ys, keeps = zip(*(_transitions(positions[i], dt, mask[i], s, index=offset + i)
                           for i in range(n)))
     q, y, keep = np.stack(qs), np.stack(ys), np.stack(keeps)
+    jac, keep = _apply_response(features.jacobian(q), keep, response)
     w = keep[..., None].astype(float)
-    jac = features.jacobian(q) * w[..., None]               # (N, T, F, S), dropped rows zero
+    jac = jac * w[..., None]                                # (N, T, F, S), dropped rows zero
     phi = -lam * np.swapaxes(jac, 2, 3).reshape(n, -1, features.n_features)   # (N, T·S, F)
     yv = (y * w).reshape(n, -1)                             # (N, T·S)
     gram = np.matmul(np.swapaxes(phi, 1, 2), phi)

@@ -122,3 +122,38 @@ def test_trajectory_validation_names_both_sizes():
         Trajectory(np.zeros((11, 2)), np.zeros((11, 2)), np.zeros(10, bool), 0.02)
     with pytest.raises(ValueError, match="mask"):
         Trajectory(np.zeros((11, 2)), np.zeros((10, 2)), np.zeros(10), 0.02)
+
+
+def test_actuator_response_is_modelled_exactly():
+    # A body whose realized velocity lags the command: y_t = 0.7 u_t + 0.3 u_{t−1}.
+    features = RBFFeatures()
+    rng = np.random.default_rng(5)
+    beta = rng.standard_normal(25) * 0.1
+    taps = (0.7, 0.3)
+    q, previous = np.array([0.3, 0.6]), np.zeros(2)
+    positions = [q]
+    for _ in range(150):
+        command = GradientPolicy(features, beta).raw(q)
+        q = q + 0.02 * (taps[0] * command + taps[1] * previous)
+        previous = command
+        positions.append(q)
+    traj = Trajectory(np.array(positions), np.zeros((150, 2)), np.zeros(150, bool), 0.02)
+    assert np.all((traj.positions > 0) & (traj.positions < 1))
+    from ifc import flat_betas
+    exact = flat_betas(demo_stats([traj], features, response=taps), ridge=1e-12)[0]
+    first_order = flat_betas(demo_stats([traj], features), ridge=1e-12)[0]
+    y, phi = regression_data(traj, features, response=taps)
+    assert np.allclose(phi @ beta, y, atol=1e-12)
+    assert np.linalg.norm(phi @ (exact - beta)) < 1e-7 * np.linalg.norm(y)   # ridge bias only
+    assert np.linalg.norm(phi @ (first_order - beta)) > 1e-3 * np.linalg.norm(y)
+
+
+def test_response_drops_transitions_after_a_masked_one():
+    features = RBFFeatures()
+    rng = np.random.default_rng(6)
+    mask = np.zeros(30, bool)
+    mask[10] = True
+    traj = _trajectory(rng, mask=mask)
+    assert demo_stats([traj], features, response=(0.8, 0.15, 0.05)).n_samples[0] == 2 * 27
+    with pytest.raises(ValueError, match="response"):
+        demo_stats([traj], features, response=[np.nan])

@@ -1,0 +1,94 @@
+"""Benchmark of the whole reproduction and of the pictures, written as JSON.
+
+    python -m eval.bench_reproduce --out bench_reproduce.json
+
+- ``ifc-bench reproduce --no-videos`` at the default size (target: under 60 s), its stages
+  timed in-process: recording, fitting, evaluating, figures;
+- all figures plus 8 videos of 100 frames (target: under 30 s).
+
+Each figure is the median of ``--repeats`` runs, beside its target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _stages(out: Path, config):
+    from eval import pipeline
+    from eval.figures import make_figures
+    from eval.videos import make_videos
+
+    times = {}
+    start = time.perf_counter()
+    dataset = pipeline.record(config)
+    pipeline.save_dataset(out / "demos.npz", dataset)
+    times["record_s"] = time.perf_counter() - start
+    t = time.perf_counter()
+    fitted = pipeline.fit(dataset, config)
+    pipeline.save_models(out / "models.npz", fitted, config)
+    times["fit_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    results, samples = pipeline.run_evaluation(dataset, fitted, config)
+    pipeline.save_samples(out / "samples.npz", samples)
+    pipeline.write_json_atomic(out / "results.json", results)
+    times["evaluate_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    make_figures(out)
+    times["figures_s"] = time.perf_counter() - t
+    times["reproduce_without_videos_s"] = time.perf_counter() - start
+    t = time.perf_counter()
+    made = make_videos(out, max_videos=8)
+    times["videos_s"] = time.perf_counter() - t
+    times["n_videos"] = sum(p.suffix == ".mp4" for p in made)
+    times["figures_and_videos_s"] = times["figures_s"] + times["videos_s"]
+    return times
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="bench_reproduce.json")
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args(argv)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import envs  # noqa: F401  (chooses the GL backend before MuJoCo is imported)
+    from eval.cli import main as cli_main
+    from eval.experiments import Config
+
+    runs, cli_times = [], []
+    for _ in range(args.repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            runs.append(_stages(Path(tmp), Config()))
+        with tempfile.TemporaryDirectory() as tmp:
+            t = time.perf_counter()
+            assert cli_main(["reproduce", "--no-videos", "--out", str(Path(tmp) / "r")]) == 0
+            cli_times.append(time.perf_counter() - t)
+    median = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+    result = {
+        "reproduce_no_videos_cli_s": {"median": statistics.median(cli_times), "runs": cli_times,
+                                      "target": 60.0},
+        "stages_median_s": median,
+        "figures_and_8_videos_s": {"median": median["figures_and_videos_s"], "target": 30.0,
+                                   "n_videos": median["n_videos"]},
+        "repeats": args.repeats,
+    }
+    Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
+    print(f"{'figure':34} {'median s':>10} {'target s':>9} ratio")
+    for name, value, target in (
+            ("reproduce --no-videos (CLI)", result["reproduce_no_videos_cli_s"]["median"], 60.0),
+            ("figures + 8 videos", median["figures_and_videos_s"], 30.0)):
+        print(f"{name:34} {value:10.2f} {target:9.1f} {value / target:.2f}")
+    for k, v in median.items():
+        print(f"  {k:32} {v:10.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,237 @@
+"""The paper's figures 1–3 and the error distributions, from a results directory."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ifc import CostFunction, match_atoms  # noqa: E402
+
+from .dataset import DatasetError, load_dataset  # noqa: E402
+from .experiments import METHODS  # noqa: E402
+from .primitives import PRIMITIVES  # noqa: E402
+
+__all__ = ["FIGURES", "ResultsDir", "make_figures"]
+
+FIGURES = {
+    "fig1_dictionaries.png": "Figure 1: primitive tasks as cost maps",
+    "fig2_reproductions.png": "Figure 2: demonstrations and their reproduction (4.1)",
+    "fig3_imitators.png": "Figure 3: one task, three imitators",
+    "fig4_errors.png": "Error distributions of experiment 4.2",
+}
+"""File name → title, in report order."""
+
+METHOD_LABELS = {"flat": "flat imitator", "from_coefficients": "from coefficients (4.1)",
+                 "full": "full learner (4.2)", "behavior_cloning": "behavior cloning"}
+_RESOLUTION = 80
+_CMAP = "RdBu_r"   # dark red: high cost; blue: low cost
+
+
+class ResultsDir:
+    """The files of a results directory, each checked on first use."""
+
+    REQUIRED = {"demos.npz": "ifc-bench record", "models.npz": "ifc-bench fit",
+                "samples.npz": "ifc-bench evaluate", "results.json": "ifc-bench evaluate"}
+
+    def __init__(self, path):
+        self.path = Path(path)
+        missing = [f"{name} (made by '{cmd}')" for name, cmd in self.REQUIRED.items()
+                   if not (self.path / name).is_file()]
+        if missing:
+            raise DatasetError(f"{self.path}: missing {', '.join(missing)}; run "
+                               f"'ifc-bench reproduce --out {self.path}' to make them all")
+        self.dataset = load_dataset(self.path / "demos.npz")
+        self.features = self.dataset.make_features()
+        try:
+            self.results = json.loads((self.path / "results.json").read_text())
+            with np.load(self.path / "samples.npz", allow_pickle=False) as data:
+                self.samples = {k: data[k] for k in data.files}
+            with np.load(self.path / "models.npz", allow_pickle=False) as data:
+                self.models = {k: data[k] for k in data.files}
+        except (OSError, ValueError) as exc:
+            raise DatasetError(f"{self.path}: unreadable results ({exc}); run "
+                               f"'ifc-bench reproduce --out {self.path}' again") from None
+        for key in ("examples/beta", "examples/demonstrator/same_start", "level0/4.2/flat/new_start/rel_l2"):
+            if key not in self.samples:
+                raise DatasetError(f"{self.path / 'samples.npz'}: missing {key!r}; run "
+                                   f"'ifc-bench evaluate' again")
+
+    def cost_map(self, beta):
+        """Cost on a grid over [0, 1]², (res, res) indexed [iy, ix]."""
+        return CostFunction(self.features, beta).grid_values(_RESOLUTION)
+
+
+def _matched(true, learned):
+    """Learned atoms reordered and rescaled (sign included) onto the true ones."""
+    order, cosine, scale = match_atoms(true, learned)
+    return learned[:, order] * scale, cosine
+
+
+def _show_map(ax, values, vmax):
+    return ax.imshow(values, origin="lower", extent=(0, 1, 0, 1), cmap=_CMAP,
+                     vmin=-vmax, vmax=vmax, interpolation="bilinear")
+
+
+def _draw_trajectory(ax, q, color, label=None):
+    ax.plot(q[:, 0], q[:, 1], "-", color=color, lw=1.6, label=label)
+    ax.plot(q[1::10, 0], q[1::10, 1], "o", color=color, ms=2.5)
+    ax.plot(q[0, 0], q[0, 1], "*", color=color, ms=12, mec="black", mew=0.6)
+
+
+def _axes_style(ax):
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_aspect("equal")
+    ax.set_xticks([0, 0.5, 1])
+    ax.set_yticks([0, 0.5, 1])
+
+
+def figure_dictionaries(res: ResultsDir, path):
+    """Figure 1: true, 4.1 and 4.2 dictionaries as cost maps, learned atoms matched."""
+    true = res.dataset.dictionary
+    rows = [("demonstrator", true, None)]
+    for key, name in (("level0_from_coefficients", "learned, 4.1"), ("level0_full", "learned, 4.2")):
+        matched, cosine = _matched(true, res.models[key])
+        rows.append((name, matched, cosine))
+    k = true.shape[1]
+    fig, axes = plt.subplots(3, k, figsize=(2.3 * k + 1.2, 7.4), constrained_layout=True)
+    names = list(PRIMITIVES)
+    for r, (label, dictionary, cosine) in enumerate(rows):
+        maps = [res.cost_map(dictionary[:, j]) for j in range(k)]
+        vmax = max(np.abs(m).max() for m in maps) or 1.0
+        for j in range(k):
+            ax = axes[r, j]
+            im = _show_map(ax, maps[j], vmax)
+            _axes_style(ax)
+            title = names[j] if r == 0 and j < len(names) else f"atom {j + 1}"
+            if cosine is not None:
+                title += f"\ncos = {cosine[j]:.3f}"
+            ax.set_title(title, fontsize=9)
+            if j == 0:
+                ax.set_ylabel(f"{label}\ny (m)")
+            if r == 2:
+                ax.set_xlabel("x (m)")
+        fig.colorbar(im, ax=axes[r, :].tolist(), shrink=0.9, label="cost f(q)")
+    fig.suptitle("Primitive tasks as cost maps over Q = [0, 1]²; learned atoms matched in "
+                 "order, sign and scale", fontsize=11)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure_reproductions(res: ResultsDir, path):
+    """Figure 2: demonstrations of mixed tasks and the 4.1 learner's reproductions."""
+    s = res.samples
+    coefficients = s["examples/4.1/coefficients"]
+    n = len(coefficients)
+    d_hat = res.models["level0_from_coefficients"]
+    fig, axes = plt.subplots(2, n, figsize=(3.0 * n + 1.0, 6.4), constrained_layout=True)
+    axes = np.atleast_2d(axes).reshape(2, n)
+    for j in range(n):
+        for r, (beta, traj, color, label) in enumerate((
+                (res.dataset.dictionary @ coefficients[j], s["examples/4.1/demonstrator"][j],
+                 "black", "demonstrator"),
+                (d_hat @ coefficients[j], s["examples/4.1/imitator"][j], "tab:orange",
+                 "imitator (4.1)"))):
+            values = res.cost_map(beta)
+            im = _show_map(axes[r, j], values, np.abs(values).max() or 1.0)
+            _draw_trajectory(axes[r, j], traj, color)
+            _axes_style(axes[r, j])
+            axes[r, j].set_title(f"task {j + 1}: {label}", fontsize=9)
+            axes[r, j].set_xlabel("x (m)")
+            if j == 0:
+                axes[r, j].set_ylabel("y (m)")
+        fig.colorbar(im, ax=axes[:, j].tolist(), shrink=0.6, label="cost")
+    fig.suptitle("Demonstrations (top, true cost) and their reproduction by the 4.1 learner "
+                 "(bottom, inferred cost); ★ start", fontsize=11)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure_imitators(res: ResultsDir, path, task=0):
+    """Figure 3: one task, its demonstration and three imitators, same and new starts."""
+    s = res.samples
+    columns = [("demonstrator", s["examples/beta"][task], "black")] + [
+        (METHOD_LABELS[m], s[f"examples/{m}/beta"][task], color)
+        for m, color in (("flat", "tab:green"), ("from_coefficients", "tab:orange"),
+                         ("full", "tab:purple"))]
+    keys = ["demonstrator", "flat", "from_coefficients", "full"]
+    fig, axes = plt.subplots(2, 4, figsize=(13.5, 6.8), constrained_layout=True)
+    for c, ((label, beta, color), key) in enumerate(zip(columns, keys)):
+        values = res.cost_map(beta)
+        vmax = np.abs(values).max() or 1.0
+        for r in range(2):
+            ax = axes[r, c]
+            im = _show_map(ax, values, vmax)
+            _axes_style(ax)
+            if r == 0:
+                _draw_trajectory(ax, s[f"examples/{key}/same_start"][task], color)
+                ax.set_title(f"{label}\n(demonstrator's start)", fontsize=9)
+            else:
+                for q in s["examples/demonstrator/new_start"][task]:
+                    if key != "demonstrator":
+                        ax.plot(q[:, 0], q[:, 1], ":", color="black", lw=1.0)
+                for q in s[f"examples/{key}/new_start"][task]:
+                    _draw_trajectory(ax, q, color)
+                ax.set_title(f"{label}\n(new starts; dotted: demonstrator)", fontsize=9)
+            ax.set_xlabel("x (m)")
+            if c == 0:
+                ax.set_ylabel("y (m)")
+        fig.colorbar(im, ax=axes[:, c].tolist(), shrink=0.6, label="cost (own model)")
+    fig.suptitle("One demonstrated task and its imitations; each map is the cost the agent "
+                 "believes in; ★ start", fontsize=11)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure_errors(res: ResultsDir, path):
+    """Experiment 4.2's error distributions: methods × same/new start × noise level."""
+    levels = res.results["levels"]
+    fig, axes = plt.subplots(2, len(levels), figsize=(5.5 * len(levels), 7.5),
+                             squeeze=False, constrained_layout=True)
+    for c, level in enumerate(levels):
+        for r, metric in enumerate(("rel_l2", "disp_l2")):
+            ax = axes[r, c]
+            data, labels, colors = [], [], []
+            for m, method in enumerate(METHODS):
+                for start, color in (("same_start", "tab:blue"), ("new_start", "tab:red")):
+                    values = res.samples[f"level{c}/4.2/{method}/{start}/{metric}"]
+                    data.append(np.clip(values[np.isfinite(values)], 1e-6, None))
+                    labels.append(f"{METHOD_LABELS[method]}\n{start.replace('_', ' ')}")
+                    colors.append(color)
+            box = ax.boxplot(data, patch_artist=True, showfliers=True, widths=0.6,
+                             flierprops={"markersize": 2})
+            for patch, color in zip(box["boxes"], colors):
+                patch.set_facecolor(color)
+                patch.set_alpha(0.5)
+            ax.set_yscale("log")
+            ax.set_xticks(range(1, len(labels) + 1), labels, rotation=60, ha="right",
+                          fontsize=7)
+            ax.set_ylabel({"rel_l2": "‖q − q̂‖ / ‖q‖", "disp_l2": "‖q − q̂‖ / ‖q − q₀‖"}[metric])
+            ax.set_title(f"observation noise σ = {level['noise']:g}", fontsize=10)
+            ax.grid(axis="y", alpha=0.3)
+    fig.suptitle("Experiment 4.2: imitation error per trajectory (blue: demonstrator's "
+                 "start, red: new starts)", fontsize=11)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def make_figures(results_dir, out_dir=None):
+    """Write every figure of FIGURES into ``out_dir`` (default: the results directory).
+
+    Returns the list of paths written.
+    """
+    res = ResultsDir(results_dir)
+    out = Path(out_dir) if out_dir is not None else res.path
+    out.mkdir(parents=True, exist_ok=True)
+    makers = (figure_dictionaries, figure_reproductions, figure_imitators, figure_errors)
+    paths = []
+    for name, make in zip(FIGURES, makers):
+        make(res, out / name)
+        paths.append(out / name)
+    return paths

@@ -1,0 +1,154 @@
+"""report.md and report.html: the results' tables beside the paper's numbers, the figures and videos.
+
+Both are rendered from one list of blocks, so they always say the same thing.
+"""
+
+from __future__ import annotations
+
+import html
+
+from .experiments import METHODS, PAPER
+
+__all__ = ["report_blocks", "render_markdown", "render_html"]
+
+_METHOD_NAMES = {"flat": "flat imitator", "from_coefficients": "dictionary from coefficients (4.1)",
+                 "full": "full dictionary learner", "behavior_cloning": "behavior cloning"}
+
+
+def _fmt(value):
+    if value is None:
+        return "n/a"
+    return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
+
+
+def _cell(summary, prefix):
+    lo, hi = summary[f"{prefix}_ci95"]
+    return (f"{_fmt(summary[f'{prefix}_mean'])} [{_fmt(lo)}, {_fmt(hi)}] "
+            f"(median {_fmt(summary[f'{prefix}_median'])})")
+
+
+def report_blocks(results, figures=(), videos=()):
+    """The report as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", header, rows),
+    ("figure", title, path), ("video", title, mp4 path, gif path)."""
+    config = results["config"]
+    levels = results["levels"]
+    default = levels[0]
+    blocks = [
+        ("h1", "ifc-bench: Mangin & Oudeyer (2012) on a MuJoCo body"),
+        ("p", f"{config['n_train']} training demonstrations of {config['n_steps']} control "
+              f"steps (δt = {results['dataset']['dt']:g} s) recorded from the MuJoCo slider "
+              f"({results['dataset']['env_id']}), λ = {config['lam']:g}, seed {config['seed']}; "
+              f"{100 * results['dataset']['masked_fraction']:.1f}% of the transitions touched a "
+              "wall and were masked. Errors are mean [95% bootstrap CI of the mean] (median) "
+              "over tasks and starts. rel L2 is the paper's ‖q − q̂‖/‖q‖; disp L2 is "
+              "‖q − q̂‖/‖q − q₀‖, which staying still cannot make small."),
+        ("h2", f"Experiment 4.1: the dictionary from known coefficients "
+               f"(noise {default['noise']:g})"),
+    ]
+    rows = []
+    for split in ("train", "test"):
+        ours = default["experiment_4_1"][split]
+        paper = PAPER["experiment_4_1"][split]["rel_l2_mean"]
+        rows.append([split, f"{paper}", _cell(ours, "rel_l2"), _cell(ours, "disp_l2")])
+    for split in ("train", "test"):
+        ours = default["experiment_4_1"]["first_order_model"][split]
+        paper = PAPER["experiment_4_1"][split]["rel_l2_mean"]
+        rows.append([f"{split}, first-order model", f"{paper}", _cell(ours, "rel_l2"),
+                     _cell(ours, "disp_l2")])
+    blocks.append(("table", ["set", "paper rel L2 (mean)", "ours rel L2", "ours disp L2"], rows))
+    taps = results["dataset"].get("velocity_response") or [1.0]
+    blocks.append(("p", "The learners model the body's actuator: the velocity realized over a "
+                        "control step is Σ_k h_k u_(t−k), with taps h = "
+                        f"({', '.join(f'{h:.3g}' for h in taps[:4])}, …) measured from the "
+                        "MuJoCo model's impulse response. The first-order rows fit the paper's "
+                        "model, dq/dt = −λJᵀβ at once, on the same data."))
+    cos = default["experiment_4_1"]["dictionary"]["cosine"]
+    blocks.append(("p", "Learned atoms against the demonstrator's, after matching: cosine "
+                        f"similarity {', '.join(f'{c:.4f}' for c in cos)}."))
+    blocks += [("h2", "Experiment 4.2: imitation of a task seen once"),
+               ("p", "The paper reports no numbers here. Same start: from the demonstrator's "
+                     f"start; new start: from {config['n_new_starts']} random starts per task.")]
+    for level in levels:
+        blocks.append(("h3", f"Observation noise σ = {level['noise']:g}"))
+        rows = []
+        for method in METHODS:
+            r = level["experiment_4_2"][method]
+            rows.append([_METHOD_NAMES[method], _cell(r["same_start"], "rel_l2"),
+                         _cell(r["same_start"], "disp_l2"), _cell(r["new_start"], "rel_l2"),
+                         _cell(r["new_start"], "disp_l2")])
+        blocks.append(("table", ["method", "same start rel L2", "same start disp L2",
+                                 "new start rel L2", "new start disp L2"], rows))
+        fit = level["experiment_4_2"]["full"]["fit"]
+        angles = fit["dictionary"]["principal_angles_deg"]
+        blocks.append(("p", f"Full learner: {fit['n_iter']} iterations, loss/‖Y‖² = "
+                            f"{_fmt(fit['relative_loss'])}; principal angles to the "
+                            f"demonstrator's span {', '.join(f'{a:.1f}°' for a in angles)}."))
+    if figures:
+        blocks.append(("h2", "Figures"))
+        blocks += [("figure", title, path) for title, path in figures]
+    if videos:
+        blocks.append(("h2", "Videos"))
+        blocks += [("video", title, mp4, gif) for title, mp4, gif in videos]
+    blocks += [("h2", "Versions"),
+               ("p", ", ".join(f"{k} {v}" for k, v in results["versions"].items()))]
+    return blocks
+
+
+def render_markdown(results, figures=(), videos=()):
+    """report.md's text."""
+    lines = []
+    for block in report_blocks(results, figures, videos):
+        kind = block[0]
+        if kind in ("h1", "h2", "h3"):
+            lines += ["#" * int(kind[1]) + " " + block[1], ""]
+        elif kind == "p":
+            lines += [block[1], ""]
+        elif kind == "table":
+            header, rows = block[1], block[2]
+            lines.append("| " + " | ".join(header) + " |")
+            lines.append("| " + " | ".join("---" for _ in header) + " |")
+            lines += ["| " + " | ".join(row) + " |" for row in rows]
+            lines.append("")
+        elif kind == "figure":
+            lines += [f"![{block[1]}]({block[2]})", ""]
+        elif kind == "video":
+            lines += [f"- {block[1]}: [MP4]({block[2]}), [GIF]({block[3]})", ""]
+    return "\n".join(lines)
+
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.45; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
+th, td { border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: left; }
+th { background: #eee; }
+figure { margin: 1.5em 0; }
+img, video { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #555; }
+"""
+
+
+def render_html(results, figures=(), videos=()):
+    """report.html: one page, no server needed; figures and videos by relative path."""
+    e = html.escape
+    body = []
+    for block in report_blocks(results, figures, videos):
+        kind = block[0]
+        if kind in ("h1", "h2", "h3", "p"):
+            body.append(f"<{kind}>{e(block[1])}</{kind}>")
+        elif kind == "table":
+            head = "".join(f"<th>{e(h)}</th>" for h in block[1])
+            rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>"
+                           for row in block[2])
+            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif kind == "figure":
+            body.append(f'<figure><img src="{e(block[2])}" alt="{e(block[1])}">'
+                        f"<figcaption>{e(block[1])}</figcaption></figure>")
+        elif kind == "video":
+            body.append(f'<figure><video src="{e(block[2])}" controls loop muted '
+                        f'preload="metadata" poster="{e(block[3])}"></video>'
+                        f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">GIF</a>)'
+                        "</figcaption></figure>")
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            "<title>ifc-bench report</title>"
+            f"<style>{_STYLE}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")

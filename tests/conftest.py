@@ -1,0 +1,38 @@
+"""Shared test setup: ``import envs`` first (it picks MUJOCO_GL before anything imports
+MuJoCo), the installed command, and one quick reproduction for the file checks."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import envs  # noqa: F401 - must run before the first `import mujoco`
+import pytest
+
+# The console script pip installs beside the interpreter that runs the tests.
+EXE = Path(sys.executable).with_name("ifc-bench")
+
+
+def run(*args, timeout=600):
+    """Run the installed ``ifc-bench`` console script with ``args``: a CompletedProcess."""
+    assert EXE.is_file(), f"{EXE}: no ifc-bench script; install the project with pip first"
+    return subprocess.run([str(EXE), *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="session")
+def quick_results(tmp_path_factory):
+    """One ``ifc-bench reproduce --quick`` run (with videos), shared by the file checks."""
+    out = tmp_path_factory.mktemp("quick") / "results"
+    result = run("reproduce", "--quick", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+@pytest.fixture(scope="session")
+def gl():
+    """Skip the test, with the full reason, when this machine has no working OpenGL backend."""
+    from envs.render import gl_status
+
+    ok, message = gl_status()
+    if not ok:
+        pytest.skip(f"no OpenGL backend can render here: {message}")
+    return message

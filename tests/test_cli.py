@@ -1,0 +1,109 @@
+"""The ifc-bench command as a user runs it: installed console script, files on disk."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+from conftest import run
+
+from eval import cli
+
+@pytest.mark.parametrize("args, needle", [
+    (["--bogus"], "unrecognized arguments: --bogus"),
+    (["reproduce", "--bogus"], "unrecognized arguments: --bogus"),
+    ([], "expected a command"),
+    (["reproduce", "--n-components", "0"], "--n-components: expected in [1, 25], got 0"),
+    (["reproduce", "--n-components", "30"], "--n-components: expected in [1, 25], got 30"),
+    (["reproduce", "--n-train", "0"], "--n-train: expected in [1, 100000], got 0"),
+    (["reproduce", "--n-steps", "1"], "--n-steps: expected in [2, 100000], got 1"),
+    (["reproduce", "--n-steps", "ten"], "--n-steps: expected an integer, got 'ten'"),
+    (["reproduce", "--noise", "-0.1"], "--noise: expected levels in [0, 0.1]"),
+    (["reproduce", "--noise", "nan"], "--noise: expected levels in [0, 0.1]"),
+    (["reproduce", "--noise", "a,b"], "--noise: expected comma-separated numbers"),
+    (["reproduce", "--n-train", "3", "--n-components", "6"], "expected K <= N = 3"),
+])
+def test_user_errors_are_one_line_and_exit_2(args, needle, capsys):
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_corrupt_and_foreign_datasets(tmp_path):
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"\x00garbage")
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, x=np.arange(3))
+    for path, needle in ((bad, "not a readable .npz dataset"),
+                         (foreign, "not an ifc-bench dataset"),
+                         (tmp_path / "missing.npz", "no such dataset file")):
+        result = run("fit", "--dataset", str(path), "--out", str(tmp_path / "m.npz"))
+        assert result.returncode == 2, result.stderr
+        assert needle in result.stderr and "Traceback" not in result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "m.npz").exists()
+
+
+def test_figures_from_an_incomplete_results_directory(tmp_path):
+    (tmp_path / "results.json").write_text("{}")
+    result = run("figures", "--results", str(tmp_path))
+    assert result.returncode == 2
+    assert "missing demos.npz (made by 'ifc-bench record')" in result.stderr
+    assert "ifc-bench reproduce --out" in result.stderr
+
+
+def test_reproduce_writes_the_schema(quick_results):
+    results = json.loads((quick_results / "results.json").read_text())
+    for split in ("train", "test"):
+        summary = results["experiment_4_1"][split]
+        assert 0 <= summary["rel_l2_mean"] < 1
+        lo, hi = summary["rel_l2_ci95"]
+        assert lo <= summary["rel_l2_mean"] <= hi
+    for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+        for start in ("same_start", "new_start"):
+            summary = results["experiment_4_2"][method][start]
+            assert {"rel_l2_mean", "rel_l2_median", "disp_l2_mean", "disp_l2_median"} <= set(summary)
+    assert results["paper"]["experiment_4_1"]["train"]["rel_l2_mean"] == 0.001127
+    assert results["config"]["n_train"] == cli.QUICK["n_train"]
+    assert {"mujoco", "gymnasium", "numpy", "scipy"} <= set(results["versions"])
+    assert [level["noise"] for level in results["levels"]] == results["config"]["noise_levels"]
+    report = (quick_results / "report.md").read_text()
+    assert "0.001127" in report and "Experiment 4.2" in report
+
+
+def test_reproduce_is_deterministic(quick_results, tmp_path):
+    again = tmp_path / "again"
+    result = run("reproduce", "--quick", "--no-videos", "--out", str(again))
+    assert result.returncode == 0, result.stderr
+    assert (again / "results.json").read_bytes() == (quick_results / "results.json").read_bytes()
+    assert (again / "demos.npz").read_bytes() == (quick_results / "demos.npz").read_bytes()
+
+
+def test_steps_as_subcommands_match_reproduce(quick_results, tmp_path):
+    data, models = tmp_path / "demos.npz", tmp_path / "models.npz"
+    assert run("record", "--quick", "--out", str(data)).returncode == 0
+    assert data.read_bytes() == (quick_results / "demos.npz").read_bytes()
+    assert run("fit", "--quick", "--dataset", str(data), "--out", str(models)).returncode == 0
+    result = run("evaluate", "--quick", "--dataset", str(data), "--models", str(models),
+                 "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert ((tmp_path / "results.json").read_bytes()
+            == (quick_results / "results.json").read_bytes())
+    mismatch = run("fit", "--dataset", str(data), "--out", str(tmp_path / "x.npz"))
+    assert mismatch.returncode == 2 and "pass the same options" in mismatch.stderr
+
+
+def test_a_failed_reproduce_leaves_the_old_results(quick_results, tmp_path, monkeypatch):
+    out = tmp_path / "results"
+    shutil.copytree(quick_results, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    from eval import pipeline
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("interrupted")
+    monkeypatch.setattr(pipeline, "fit", boom)
+    with pytest.raises(RuntimeError, match="interrupted"):
+        cli.main(["reproduce", "--quick", "--out", str(out)])
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
