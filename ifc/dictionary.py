@@ -143,7 +143,7 @@ def _d_step_gradient(stats, coefficients, dictionary, n_steps, ridge=0.0):
 class _AStep:
     """Equation 6 for every demonstration at a dictionary D, with its by-products."""
 
-    def __init__(self, stats: DemoStats, dictionary, ridge=0.0, positive=False):
+    def __init__(self, stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0):
         n, f = stats.gram.shape[:2]
         k = dictionary.shape[1]
         self.g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)   # G_i D
@@ -151,17 +151,24 @@ class _AStep:
         b = stats.moment @ dictionary                                             # Dᵀ h_i
         self.system = m + ridge * np.eye(k) if ridge else m
         if positive:
-            a = _nonneg_ls(m, b, ridge)
+            # For a ≥ 0, l1·‖a‖₁ = l1·1ᵀa: the sparse problem is NNLS with b − l1/2.
+            a = _nonneg_qp(self.system, b - l1 / 2)
+        elif l1:
+            # a = a⁺ − a⁻ with both ≥ 0: the lasso as a 2K-dimensional NNLS.
+            split = np.block([[self.system, -self.system], [-self.system, self.system]])
+            ab = _nonneg_qp(split, np.concatenate([b, -b], axis=1) - l1 / 2)
+            a = ab[:, :k] - ab[:, k:]
         else:
             a = _batched_solve(self.system, b)
         self.coefficients = a
         self.loss = float(stats.yy.sum() - 2 * np.vdot(b, a)
                           + np.vdot(a, np.matmul(m, a[..., None])[..., 0]))
+        self.objective = self.loss + ridge * float(np.vdot(a, a)) + l1 * float(np.abs(a).sum())
 
 
-def _a_step(stats: DemoStats, dictionary, ridge=0.0, positive=False):
+def _a_step(stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0):
     """Equation 6: D (F, K) → A (N, K) and the data loss L(D, A)."""
-    step = _AStep(stats, dictionary, ridge, positive)
+    step = _AStep(stats, dictionary, ridge, positive, l1)
     return step.coefficients, step.loss
 
 
@@ -173,19 +180,19 @@ def _batched_solve(system, rhs):
         return np.stack([_solve_psd(s, r) for s, r in zip(system, rhs)])
 
 
-def _nonneg_ls(m, b, ridge):
-    """min_{a ≥ 0} aᵀ(M + ridge·I)a − 2bᵀa per demonstration, through NNLS on a square root."""
+def _nonneg_qp(m, b):
+    """min_{a ≥ 0} aᵀ M a − 2bᵀa for each of N problems (M PSD), by NNLS on a square root.
+
+    M gets a jitter of 1e-12 times its mean diagonal, so that a singular M (a demonstration
+    that barely moved) still gives a bounded problem.
+    """
     k = m.shape[1]
     out = np.empty_like(b)
     for i in range(m.shape[0]):
-        w, v = np.linalg.eigh(m[i] + ridge * np.eye(k))
-        w = np.clip(w, 0.0, None)
-        root = np.sqrt(w)
-        keep = root > root.max() * 1e-12 if root.max() > 0 else np.zeros(k, bool)
-        # ‖R a − c‖² with RᵀR = M and Rᵀc = b, R = diag(√w) Vᵀ restricted to the range.
-        r = root[keep, None] * v[:, keep].T
-        c = (v[:, keep].T @ b[i]) / root[keep]
-        out[i] = nnls(r, c)[0] if keep.any() else 0.0
+        jitter = 1e-12 * max(np.trace(m[i]) / k, 1e-300)
+        chol = np.linalg.cholesky(m[i] + jitter * np.eye(k))        # M = L Lᵀ
+        # ‖Lᵀ a − L⁻¹ b‖² = aᵀMa − 2bᵀa + const
+        out[i] = nnls(chol.T, np.linalg.solve(chol, b[i]))[0]
     return out
 
 
@@ -220,7 +227,7 @@ def _check_dictionary(dictionary, n_features, name="dictionary"):
     return dictionary
 
 
-def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False):
+def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0):
     """A task's decomposition on a dictionary (equation 6), the imitation protocol's first step.
 
     Parameters
@@ -229,6 +236,8 @@ def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False):
     dictionary : array of shape (F, K)
     ridge : float, default 0.0
     positive : bool, default False
+    l1 : float, default 0.0
+        L1 penalty on the coefficients (sparse coding).
 
     Returns
     -------
@@ -236,13 +245,14 @@ def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False):
     """
     dictionary = _check_dictionary(dictionary, stats.n_features)
     ridge = check_nonneg(ridge, "ridge")
+    l1 = check_nonneg(l1, "l1")
     k = dictionary.shape[1]
     short = np.flatnonzero(stats.n_samples < k)
     if short.size and not ridge:
         i = short[0]
         raise ValueError(f"demonstrations: demonstration {i} has {stats.n_samples[i]} "
                          f"usable samples for {k} coefficients")
-    return _a_step(stats, dictionary, ridge, positive)[0]
+    return _a_step(stats, dictionary, ridge, positive, l1)[0]
 
 
 def _infer_coefficients(estimator, demonstrations):
@@ -250,7 +260,7 @@ def _infer_coefficients(estimator, demonstrations):
     check_is_fitted(estimator, "components_")
     stats = as_demo_stats(demonstrations, estimator.features, estimator.lam)
     return infer_coefficients(stats, estimator.components_, estimator.ridge,
-                              getattr(estimator, "positive", False))
+                              getattr(estimator, "positive", False), getattr(estimator, "l1", 0.0))
 
 
 class DictionaryFromCoefficients:
@@ -353,32 +363,34 @@ def _unit_atoms(dictionary):
     return dictionary / np.where(norms > 0, norms, 1.0)
 
 
-def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, positive, d_step,
-                         gradient_steps, max_iter, tol, rng):
+def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, positive, l1,
+                         d_step, gradient_steps, max_iter, tol, rng):
     """One alternating minimization of equation 5 from one initialization.
 
     Returns (D (F, K), A (N, K), loss_history list, n_iter).
     """
     n_features = stats.n_features
-    if init == "random":
+    if isinstance(init, np.ndarray):
+        dictionary = init.copy()
+    elif init == "random":
         dictionary = rng.standard_normal((n_features, n_components))
     else:
         dictionary = _flat_subspace(stats, n_components)
     dictionary = _unit_atoms(dictionary)
     packed = _Packed(stats) if d_step in ("exact", "projected") else None
     floor = 1e-15 * max(stats.yy.sum(), 1e-300)
-    a_step = _AStep(stats, dictionary, a_ridge, positive)
-    history = [a_step.loss]
+    a_step = _AStep(stats, dictionary, a_ridge, positive, l1)
+    history = [a_step.objective]
     mu, n_iter = 1e-3, 0
-    while n_iter < max_iter and a_step.loss > floor:
+    while n_iter < max_iter and a_step.objective > floor:
         n_iter += 1
         if d_step == "projected":
             # Levenberg–Marquardt: accept only steps that lower L, else damp harder.
             while True:
                 trial_d = dictionary + _d_step_projected(packed, stats, a_step, mu)
                 trial_d = _unit_atoms(trial_d)
-                trial = _AStep(stats, trial_d, a_ridge, positive)
-                if trial.loss <= a_step.loss:
+                trial = _AStep(stats, trial_d, a_ridge, positive, l1)
+                if trial.objective <= a_step.objective:
                     dictionary, a_step, mu = trial_d, trial, max(mu / 3.0, 1e-12)
                     break
                 mu *= 5.0
@@ -391,11 +403,11 @@ def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, posit
                 dictionary = _d_step_gradient(stats, a_step.coefficients, dictionary,
                                               gradient_steps)
             dictionary = _unit_atoms(dictionary)
-            a_step = _AStep(stats, dictionary, a_ridge, positive)
-        history.append(a_step.loss)
+            a_step = _AStep(stats, dictionary, a_ridge, positive, l1)
+        history.append(a_step.objective)
         if history[-2] - history[-1] <= tol * abs(history[-2]):
             break
-    return dictionary, a_step.coefficients, history, n_iter
+    return dictionary, a_step.coefficients, history, n_iter, a_step.loss
 
 
 class DictionaryLearner:
@@ -411,9 +423,10 @@ class DictionaryLearner:
         K, the number of primitive tasks; 1 <= K <= min(F, N).
     lam : float, default 1.0
         The policy gain λ of equation 1.
-    init : {"flat", "random"}, default "flat"
+    init : {"flat", "random"} or array of shape (F, K), default "flat"
         ``"random"``: Gaussian atoms (the paper's). ``"flat"``: the leading K-dimensional
-        subspace of the per-demonstration ridge flat estimates.
+        subspace of the per-demonstration ridge flat estimates. An array: these atoms (e.g.
+        an unconstrained fit, to start a constrained one inside its span).
     d_step : {"projected", "exact", "gradient"}, default "projected"
         ``"exact"``: the D-step solved exactly with A fixed (alternating least squares).
         ``"gradient"``: ``gradient_steps`` steps of equation 7 (the paper's way).
@@ -423,9 +436,13 @@ class DictionaryLearner:
     gradient_steps : int, default 50
         Accelerated gradient steps per D-step when ``d_step="gradient"``.
     ridge : float, default 0.0
-        Ridge penalty on the coefficients in every A-step and in ``transform``.
+        Ridge penalty ridge·‖a_i‖² on the coefficients in every A-step and in ``transform``.
     positive : bool, default False
         Constrain the coefficients to be non-negative (NNLS A-steps).
+    l1 : float, default 0.0
+        L1 penalty l1·‖a_i‖₁ on the coefficients (sparse coding; with ``positive``, the
+        non-negative sparse learner). The atoms are kept at unit norm, so it is not
+        undone by scaling.
     max_iter : int, default 500
         Alternations at most.
     tol : float, default 1e-6
@@ -442,16 +459,17 @@ class DictionaryLearner:
     coefficients_ : ndarray of shape (N, K)
         The training demonstrations' coefficients A.
     loss_history_ : list of float
-        L(D, A) after the first A-step and after each alternation, of the kept run.
+        The objective, L(D, A) plus the coefficients' penalties, after the first A-step and
+        after each alternation, of the kept run (the lowest final objective).
     loss_ : float
-        The final loss of the kept run.
+        L(D, A) (equation 5, no penalty) at the end of the kept run.
     n_iter_ : int
         Alternations of the kept run.
     """
 
     def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, init="flat",
-                 d_step="projected", gradient_steps=50, ridge=0.0, positive=False, max_iter=500,
-                 tol=1e-6, n_init=1, random_state=None):
+                 d_step="projected", gradient_steps=50, ridge=0.0, positive=False, l1=0.0,
+                 max_iter=500, tol=1e-6, n_init=1, random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
@@ -460,6 +478,7 @@ class DictionaryLearner:
         self.gradient_steps = gradient_steps
         self.ridge = ridge
         self.positive = positive
+        self.l1 = l1
         self.max_iter = max_iter
         self.tol = tol
         self.n_init = n_init
@@ -467,37 +486,46 @@ class DictionaryLearner:
 
     def fit(self, demonstrations):
         """Learn D and A from demonstrations (a Trajectory sequence or DemoStats)."""
-        _check_choice(self.init, "init", ("flat", "random"))
+        if isinstance(self.init, str):
+            _check_choice(self.init, "init", ("flat", "random"))
         _check_choice(self.d_step, "d_step", ("projected", "exact", "gradient"))
         gradient_steps = _check_positive_int(self.gradient_steps, "gradient_steps")
         max_iter = _check_positive_int(self.max_iter, "max_iter")
         n_init = _check_positive_int(self.n_init, "n_init")
         ridge = check_nonneg(self.ridge, "ridge")
+        l1 = check_nonneg(self.l1, "l1")
         tol = check_nonneg(self.tol, "tol")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         n, f = len(stats), stats.n_features
         k = _check_n_components(self.n_components, f, n)
+        if not isinstance(self.init, str):
+            init = _check_dictionary(self.init, f, "init")
+            if init.shape[1] != k:
+                raise ValueError(f"init: expected {k} atoms (n_components), got {init.shape}")
         unknowns = f * k + n * k
         if stats.n_samples.sum() < unknowns:
             raise ValueError(f"demonstrations: {stats.n_samples.sum()} usable samples for "
                              f"{unknowns} unknowns (F·K + N·K)")
         short = np.flatnonzero(stats.n_samples < k)
-        if short.size and not ridge:
+        if short.size and not (ridge or l1):
             raise ValueError(f"demonstrations: demonstration {short[0]} has "
                              f"{stats.n_samples[short[0]]} usable samples for {k} "
                              f"coefficients; drop it or set ridge > 0")
         rng = np.random.default_rng(self.random_state)
         best = None
         for run in range(n_init):
-            init = self.init if run == 0 else "random"
+            if run:
+                init = "random"
+            elif isinstance(self.init, str):
+                init = self.init
             result = _dictionary_learning(
-                stats, k, init=init, a_ridge=ridge, positive=bool(self.positive),
+                stats, k, init=init, a_ridge=ridge, positive=bool(self.positive), l1=l1,
                 d_step=self.d_step, gradient_steps=gradient_steps, max_iter=max_iter,
                 tol=tol, rng=rng)
             if best is None or result[2][-1] < best[2][-1]:
                 best = result
-        self.components_, self.coefficients_, self.loss_history_, self.n_iter_ = best
-        self.loss_ = self.loss_history_[-1]
+        (self.components_, self.coefficients_, self.loss_history_, self.n_iter_,
+         self.loss_) = best
         return self
 
     def transform(self, demonstrations):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, FlatImitator,
+                 infer_coefficients,
                  NotFittedError, RBFFeatures, demo_stats, dictionary_loss, first_order_rollout,
                  principal_angles)
 
@@ -179,3 +180,32 @@ def test_bad_hyperparameters_are_caught_in_fit(params, match):
     model = DictionaryLearner(FEATURES, 3, **({"lam": LAM} | params))
     with pytest.raises(ValueError, match=match):
         model.fit(stats if "lam" not in params else [])
+
+
+def test_l1_makes_coefficients_sparse_and_is_a_penalty_not_a_clip():
+    rng = np.random.default_rng(13)
+    dictionary, _, stats = _tasks(rng, 60, 4, starts_per_task=3)
+    scale = np.trace(stats.gram, axis1=1, axis2=2).mean() / 25
+    plain = infer_coefficients(stats, dictionary)
+    for positive in (False, True):
+        sparse = infer_coefficients(stats, dictionary, positive=positive, l1=0.5 * scale)
+        assert (np.abs(sparse) < 1e-12).sum() > (np.abs(plain) < 1e-12).sum()
+        if positive:
+            assert np.all(sparse >= 0)
+    # The lasso's optimality: |2(b − M a)_k| <= l1 where a_k = 0, = l1 sign(a_k) elsewhere.
+    l1 = 0.5 * scale
+    a = infer_coefficients(stats, dictionary, l1=l1)
+    m = np.einsum("fk,nfg,gl->nkl", dictionary, stats.gram, dictionary)
+    grad = 2 * (stats.moment @ dictionary - np.einsum("nkl,nl->nk", m, a))
+    zero = np.abs(a) < 1e-10
+    assert np.all(np.abs(grad[zero]) <= l1 * (1 + 1e-6))
+    assert np.allclose(grad[~zero], l1 * np.sign(a[~zero]), rtol=1e-5, atol=1e-8 * l1)
+
+
+def test_init_array_starts_from_given_atoms():
+    rng = np.random.default_rng(14)
+    dictionary, _, stats = _tasks(rng, 100, 3, starts_per_task=3)
+    model = DictionaryLearner(FEATURES, 3, lam=LAM, init=dictionary, max_iter=1).fit(stats)
+    assert model.loss_history_[0] < 1e-9 * stats.yy.sum()
+    with pytest.raises(ValueError, match=r"init: expected 2 atoms"):
+        DictionaryLearner(FEATURES, 2, lam=LAM, init=dictionary).fit(stats)
