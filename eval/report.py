@@ -67,7 +67,9 @@ def report_blocks(results, figures=(), videos=()):
                         f"similarity {', '.join(f'{c:.4f}' for c in cos)}."))
     blocks += [("h2", "Experiment 4.2: imitation of a task seen once"),
                ("p", "The paper reports no numbers here. Same start: from the demonstrator's "
-                     f"start; new start: from {config['n_new_starts']} random starts per task.")]
+                     f"start; new start: from {config['n_new_starts']} random starts per task. "
+                     "Behavior cloning regresses the recorded commands, which carry no "
+                     "observation noise; the other methods see only the (noisy) positions.")]
     for level in levels:
         blocks.append(("h3", f"Observation noise σ = {level['noise']:g}"))
         rows = []
