@@ -40,19 +40,10 @@ from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
 
 from .primitives import default_dictionary, sample_mixtures
+from .timing import median_time
 
 FRAME_SKIP, T, LAM = 10, 100, 1.0
 TARGETS = {"demo_steps_per_s": 300_000, "step_overhead": 0.10, "render_fps": 200}
-
-
-def _median(fn, repeats):
-    """Median wall time (s) of fn() over repeats."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def _tasks(workload, n, seed=0):
@@ -80,7 +71,7 @@ def _open_loop(commands, starts, repeats):
         for u in per_step:
             data.ctrl[:] = u
             mujoco.mj_step(model, data, nstep=FRAME_SKIP)
-    return _median(run, repeats)
+    return median_time(run, repeats)
 
 
 def demo_generation(workload, n, repeats):
@@ -90,8 +81,8 @@ def demo_generation(workload, n, repeats):
     batch = batch_rollout(betas, starts, T, lam=LAM, frame_skip=FRAME_SKIP)  # compiles
     first_call_s = time.perf_counter() - start
     steps = n * T
-    batched_s = _median(lambda: batch_rollout(betas, starts, T, lam=LAM), repeats)
-    one_thread_s = _median(lambda: batch_rollout(betas, starts, T, lam=LAM, n_threads=1),
+    batched_s = median_time(lambda: batch_rollout(betas, starts, T, lam=LAM), repeats)
+    one_thread_s = median_time(lambda: batch_rollout(betas, starts, T, lam=LAM, n_threads=1),
                            repeats)
     open_loop_s = _open_loop(batch.commands, starts, repeats)
     env = SliderEnv(frame_skip=FRAME_SKIP)
@@ -100,7 +91,7 @@ def demo_generation(workload, n, repeats):
     def singles():
         for i in range(k):
             rollout(env, DemonstratorPolicy.for_env(env, betas[i], LAM), starts[i], T)
-    single_s = _median(singles, repeats)
+    single_s = median_time(singles, repeats)
     figure = steps / batched_s
     return {
         "workload": workload, "n_demos": n, "n_steps": T, "frame_skip": FRAME_SKIP,
@@ -156,7 +147,7 @@ def env_step(workload, repeats, n_episodes=200):
     times = {"bare": [], "env": [], "env_task": []}
     for _ in range(repeats):  # interleaved, so that drifts in machine speed hit all three
         for name, fn in (("bare", bare), ("env", body), ("env_task", task)):
-            times[name].append(_median(fn, 1))
+            times[name].append(median_time(fn, 1))
     bare_us, env_us, task_us = (statistics.median(times[k]) / n_steps * 1e6
                                 for k in ("bare", "env", "env_task"))
     overhead = env_us / bare_us - 1
@@ -203,8 +194,8 @@ def rendering(repeats, size=480, n_frames=100):
             renderer.update_scene(default_data, camera="top_down")
             renderer.render()
 
-    ours_s = _median(ours, repeats)
-    default_s = _median(defaults, max(1, repeats // 2))
+    ours_s = median_time(ours, repeats)
+    default_s = median_time(defaults, max(1, repeats // 2))
     renderer.close()
     env.close()
     fps = n_frames / ours_s

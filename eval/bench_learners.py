@@ -17,16 +17,17 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import statistics
 import sys
 import time
 
 import numpy as np
 
 from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
-from ifc.dictionary import DictionaryLearner, _a_step, _AStep, _d_step_exact, _d_step_projected, _Packed
+from ifc.dictionary import (DictionaryLearner, _a_step, _AStep, _d_step_exact,
+                            _d_step_projected, _Packed)
 
 from .primitives import default_dictionary, sample_mixtures
+from .timing import median_time
 
 LAM, DT, T, K = 1.0, 0.02, 100, 6
 
@@ -38,15 +39,6 @@ def _data(n, seed=0):
     positions, mask = first_order_rollout(features, mix(default_dictionary(features), coefficients),
                                           rng.uniform(0, 1, (n, 2)), T, dt=DT, lam=LAM)
     return features, positions, mask
-
-
-def _median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def iteration_times(n, repeats):
@@ -63,8 +55,8 @@ def iteration_times(n, repeats):
     def exact():
         _a_step(stats, _d_step_exact(packed, a0.coefficients), 1e-9)
     projected(), exact()
-    return {"n_demos": n, "projected_s": _median_time(projected, repeats),
-            "exact_s": _median_time(exact, repeats)}
+    return {"n_demos": n, "projected_s": median_time(projected, repeats),
+            "exact_s": median_time(exact, repeats)}
 
 
 def _naive_fit(phis, ys, d, max_iter, time_budget, target):
@@ -107,7 +99,7 @@ def fits(n, restarts, repeats, naive_budget):
         hist = np.array(r.pop("history"))
         within = np.flatnonzero(hist <= 1.01 * best + 1e-12 * stats.yy.sum())
         r["iterations_to_1pct_of_best"] = int(within[0]) if within.size else None
-    default_fit_s = _median_time(lambda: fit(), repeats)
+    default_fit_s = median_time(lambda: fit(), repeats)
     exact = fit(d_step="exact", max_iter=5000)
     # The naive way: Φ_i (N, T·S, F) kept in full and multiplied every iteration.
     keep = ~mask

@@ -4,21 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ifc import RBFFeatures, Trajectory
 
+from .files import DatasetError, atomic_write, read_npz
+
 __all__ = ["SCHEMA_VERSION", "DatasetError", "DemoDataset", "save_dataset", "load_dataset"]
 
 SCHEMA_VERSION = 1
-
-
-class DatasetError(ValueError):
-    """A dataset file that is missing, corrupt, foreign, or of another schema version."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,32 +85,17 @@ _ARRAYS = ("positions", "commands", "limit", "clipped", "coefficients", "diction
 
 def save_dataset(path, dataset: DemoDataset):
     """Write ``dataset`` to ``path`` (.npz): to a temporary file first, then renamed."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     header = {"schema_version": SCHEMA_VERSION, "lam": dataset.lam, "dt": dataset.dt,
               "features": _jsonable(dataset.features), "meta": dataset.meta}
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
-                     **{name: getattr(dataset, name) for name in _ARRAYS})
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_write(path, lambda f: np.savez(
+        f, header=np.array(json.dumps(header, sort_keys=True)),
+        **{name: getattr(dataset, name) for name in _ARRAYS}))
 
 
 def load_dataset(path) -> DemoDataset:
     """Read and validate a dataset written by ``save_dataset``; DatasetError says what is wrong."""
     path = Path(path)
-    if not path.is_file():
-        raise DatasetError(f"{path}: no such dataset file (run 'ifc-bench record' to make one)")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            contents = {name: data[name] for name in data.files}
-    except Exception as exc:  # zipfile, npy-format and pickle errors alike
-        raise DatasetError(f"{path}: not a readable .npz dataset ({type(exc).__name__}: {exc})") from None
+    contents = read_npz(path, "dataset", "ifc-bench record")
     if "header" not in contents:
         raise DatasetError(f"{path}: not an ifc-bench dataset (no 'header' entry)")
     try:

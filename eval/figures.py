@@ -13,7 +13,8 @@ import numpy as np  # noqa: E402
 
 from ifc import CostFunction, match_atoms  # noqa: E402
 
-from .dataset import DatasetError, load_dataset  # noqa: E402
+from .dataset import load_dataset  # noqa: E402
+from .files import DatasetError, read_npz  # noqa: E402
 from .experiments import METHODS  # noqa: E402
 from .primitives import PRIMITIVES  # noqa: E402
 
@@ -48,15 +49,13 @@ class ResultsDir:
                                f"'ifc-bench reproduce --out {self.path}' to make them all")
         self.dataset = load_dataset(self.path / "demos.npz")
         self.features = self.dataset.make_features()
+        self.samples = read_npz(self.path / "samples.npz", "samples", "ifc-bench evaluate")
+        self.models = read_npz(self.path / "models.npz", "models", "ifc-bench fit")
         try:
             self.results = json.loads((self.path / "results.json").read_text())
-            with np.load(self.path / "samples.npz", allow_pickle=False) as data:
-                self.samples = {k: data[k] for k in data.files}
-            with np.load(self.path / "models.npz", allow_pickle=False) as data:
-                self.models = {k: data[k] for k in data.files}
         except (OSError, ValueError) as exc:
-            raise DatasetError(f"{self.path}: unreadable results ({exc}); run "
-                               f"'ifc-bench reproduce --out {self.path}' again") from None
+            raise DatasetError(f"{self.path / 'results.json'}: unreadable ({exc}); run "
+                               f"'ifc-bench evaluate' again") from None
         for key in ("examples/beta", "examples/demonstrator/same_start", "level0/4.2/flat/new_start/rel_l2"):
             if key not in self.samples:
                 raise DatasetError(f"{self.path / 'samples.npz'}: missing {key!r}; run "

@@ -15,7 +15,8 @@ import numpy as np
 
 from ifc import RBFFeatures, mix
 
-from .dataset import DatasetError, DemoDataset, load_dataset, save_dataset
+from .dataset import DemoDataset, load_dataset, save_dataset
+from .files import DatasetError, atomic_write, read_npz
 from .experiments import PAPER, Config, evaluate, fit_models
 from .primitives import PRIMITIVES, default_dictionary, sample_mixtures
 from .report import render_html, render_markdown
@@ -78,21 +79,18 @@ def save_models(path, fitted, config: Config):
     header = {"schema_version": MODELS_SCHEMA_VERSION, "config": _config_dict(config),
               "fits": [{k: level[k] for k in ("loss", "relative_loss", "n_iter")}
                        for level in fitted]}
-    _atomic(path, lambda f: np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
+    atomic_write(path, lambda f: np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
                                      **arrays))
 
 
 def load_models(path, config: Config):
     """Read fitted dictionaries written by ``save_models`` for the same configuration."""
     path = Path(path)
-    if not path.is_file():
-        raise DatasetError(f"{path}: no such models file (run 'ifc-bench fit' to make one)")
+    contents = read_npz(path, "models", "ifc-bench fit")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            contents = {name: data[name] for name in data.files}
         header = json.loads(str(contents["header"]))
-    except Exception as exc:
-        raise DatasetError(f"{path}: not a readable models file ({type(exc).__name__}: {exc})") from None
+    except (KeyError, json.JSONDecodeError) as exc:
+        raise DatasetError(f"{path}: not an ifc-bench models file ({exc!r})") from None
     if header.get("schema_version") != MODELS_SCHEMA_VERSION:
         raise DatasetError(f"{path}: schema version {header.get('schema_version')!r}, "
                            f"expected {MODELS_SCHEMA_VERSION}")
@@ -132,7 +130,7 @@ def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, 
 
 def save_samples(path, samples):
     """Write the per-trajectory errors and example trajectories (.npz), atomically."""
-    _atomic(path, lambda f: np.savez(f, **samples))
+    atomic_write(path, lambda f: np.savez(f, **samples))
 
 
 def write_report(out: Path, results, figures=(), videos=()):
@@ -147,27 +145,14 @@ def write_report(out: Path, results, figures=(), videos=()):
             raise FileNotFoundError(f"report: {out / name} does not exist")
     markdown = render_markdown(results, figures, videos)
     page = render_html(results, figures, videos)
-    _atomic(out / "report.md", lambda f: f.write(markdown.encode()))
-    _atomic(out / "report.html", lambda f: f.write(page.encode()))
+    atomic_write(out / "report.md", lambda f: f.write(markdown.encode()))
+    atomic_write(out / "report.html", lambda f: f.write(page.encode()))
 
 
 def write_json_atomic(path, value):
     """Write ``value`` as JSON (sorted keys, strict: no NaN or inf), atomically."""
     text = json.dumps(value, indent=2, sort_keys=True, allow_nan=False) + "\n"
-    _atomic(path, lambda f: f.write(text.encode()))
-
-
-def _atomic(path, write):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda f: f.write(text.encode()))
 
 
 class staged_directory:
