@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from .dataset import DatasetError
+from .files import DatasetError
 from .experiments import Config
 
 __all__ = ["main"]
@@ -139,11 +139,12 @@ def _parser():
 
 
 def _check_dataset_matches(dataset, config: Config):
-    if len(dataset) != config.n_train or dataset.positions.shape[1] - 1 != config.n_steps:
+    n_steps, seed = dataset.positions.shape[1] - 1, dataset.meta.get("seed")
+    if (len(dataset), n_steps, seed) != (config.n_train, config.n_steps, config.seed):
         raise UsageError(
-            f"--dataset: holds {len(dataset)} demonstrations of {dataset.positions.shape[1] - 1} "
-            f"steps, but the options ask for N={config.n_train}, T={config.n_steps}; pass the "
-            f"same options as to 'ifc-bench record'")
+            f"--dataset: holds {len(dataset)} demonstrations of {n_steps} steps recorded with "
+            f"seed {seed}, but the options ask for N={config.n_train}, T={config.n_steps}, "
+            f"seed {config.seed}; pass the same options as to 'ifc-bench record'")
 
 
 def _report(out: Path, results):
@@ -230,10 +231,7 @@ def main(argv=None):
         if args.command is None:
             raise UsageError("expected a command: reproduce, record, fit or evaluate")
         _run(args)
-    except UsageError as exc:
-        print(f"ifc-bench: error: {exc}", file=sys.stderr)
-        return 2
-    except DatasetError as exc:
+    except (UsageError, DatasetError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -9,15 +9,16 @@ from .figures import METHOD_LABELS, ResultsDir
 
 __all__ = ["VIDEO_COLORS", "video_names", "make_videos"]
 
-VIDEO_COLORS = {"demonstrator": (0.05, 0.05, 0.05), "flat": (0.17, 0.63, 0.17),
-                "from_coefficients": (1.0, 0.5, 0.05), "full": (0.58, 0.4, 0.74),
-                "behavior_cloning": (0.12, 0.47, 0.71)}
-"""Mass and trail colour of each agent (matplotlib's tab palette, black for the demonstrator)."""
+VIDEO_COLORS = {"demonstrator": ("black", (0.05, 0.05, 0.05)),
+                "flat": ("green", (0.17, 0.63, 0.17)),
+                "from_coefficients": ("orange", (1.0, 0.5, 0.05)),
+                "full": ("purple", (0.58, 0.4, 0.74)),
+                "behavior_cloning": ("blue", (0.12, 0.47, 0.71))}
+"""Agent → (colour name, RGB) of its mass and trail: matplotlib's tab palette, and black for
+the demonstrator."""
 
-
-_LEGEND = ", ".join(f"{METHOD_LABELS.get(a, a)} ({name})" for a, name in (
-    ("demonstrator", "black"), ("flat", "green"), ("from_coefficients", "orange"),
-    ("full", "purple"), ("behavior_cloning", "blue")))
+_LEGEND = ", ".join(f"{METHOD_LABELS.get(agent, agent)} ({name})"
+                    for agent, (name, _) in VIDEO_COLORS.items())
 
 
 def video_names(n_tasks):
@@ -37,7 +38,7 @@ def existing_videos(out, n_tasks):
 
 
 def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=480,
-                visual="fast", gif=True):
+                visual="fast"):
     """Render up to ``max_videos`` overlay videos (MP4, and a half-size GIF preview each).
 
     Each shows the true cost map on the floor, the demonstrator's mass (black) and each
@@ -55,7 +56,7 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
     n_tasks = len(s["examples/beta"])
     fps = round(1.0 / res.dataset.dt)
     agents = ["demonstrator", *METHODS]
-    colors = [VIDEO_COLORS[a] for a in agents]
+    colors = [VIDEO_COLORS[a][1] for a in agents]
     made = []
     for stem, task, kind, _ in video_names(n_tasks)[:max_videos]:
         if kind == "same_start":
@@ -66,13 +67,11 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
         write_video(mp4, render_overlay(paths, colors, beta=s["examples/beta"][task],
                                         features=res.features, width=width, height=height,
                                         visual=visual), fps=fps)
-        made.append(mp4)
-        if gif:
-            # The preview: half size, every other frame.
-            frames = render_overlay([p[::2] for p in paths], colors, beta=s["examples/beta"][task],
-                                    features=res.features, width=width // 4 * 2,
-                                    height=height // 4 * 2, visual=visual)
-            write_video(out / f"{stem}.gif", frames, fps=max(1, fps // 2))
-            made.append(out / f"{stem}.gif")
+        # The GIF preview: half size, every other frame.
+        frames = render_overlay([p[::2] for p in paths], colors, beta=s["examples/beta"][task],
+                                features=res.features, width=width // 4 * 2,
+                                height=height // 4 * 2, visual=visual)
+        write_video(out / f"{stem}.gif", frames, fps=max(1, fps // 2))
+        made += [mp4, out / f"{stem}.gif"]
     return made
 
