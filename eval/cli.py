@@ -130,6 +130,16 @@ def _parser():
     p.add_argument("--models", type=Path, default=Path("results/models.npz"))
     p.add_argument("--out", type=Path, default=Path("results"))
     _config_options(p)
+    for name, help_text in (("robustness", "4.2's error against noise, N and T, over seeds"),
+                            ("identifiability", "constrained learners' atoms against the truth"),
+                            ("model-selection", "held-out loss against K"),
+                            ("online", "partial_fit on a stream against the batch learner"),
+                            ("beyond", "all four experiments beyond the paper")):
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("--results", type=Path, default=Path("results"),
+                       help="a reproduction's directory (default ./results); its results.json "
+                            "gains the section and the report the figure")
+        p.add_argument("--quick", action="store_true", help="a reduced experiment, for tests")
     p = sub.add_parser("figures", help="draw the figures from a results directory")
     p.add_argument("--results", type=Path, default=Path("results"))
     p = sub.add_parser("video", help="render the MuJoCo videos from a results directory")
@@ -150,12 +160,14 @@ def _check_dataset_matches(dataset, config: Config):
 def _report(out: Path, results):
     """report.md and report.html, linking the figures and videos present in ``out``."""
     from . import pipeline
+    from .beyond import SECTIONS
     from .experiments import N_EXAMPLES
     from .figures import FIGURES
     from .videos import existing_videos
     n_tasks = min(N_EXAMPLES, results["config"]["n_test"])
+    figures = [*FIGURES.items(), *((name, title) for name, title in SECTIONS.values())]
     pipeline.write_report(out, results,
-                          [(title, name) for name, title in FIGURES.items() if (out / name).is_file()],
+                          [(title, name) for name, title in figures if (out / name).is_file()],
                           existing_videos(out, n_tasks))
 
 
@@ -172,6 +184,19 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 def _run(args):
     from . import pipeline
+    if args.command in ("robustness", "identifiability", "model-selection", "online", "beyond"):
+        import json
+        from .beyond import SECTIONS, run_section
+        from .robustness import n_points
+        names = list(SECTIONS) if args.command == "beyond" else [args.command.replace("-", "_")]
+        progress = Progress(len(names) + 1 + n_points(args.quick) * ("robustness" in names))
+        for name in names:
+            run_section(name, args.results, quick=args.quick, progress=progress)
+            progress(f"{name} → {args.results / SECTIONS[name][0]}")
+        _report(args.results, json.loads((args.results / "results.json").read_text()))
+        progress(f"report → {args.results / 'report.html'}")
+        progress.close()
+        return
     if args.command in ("figures", "video"):
         from .figures import ResultsDir
         results = ResultsDir(args.results).results

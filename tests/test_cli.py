@@ -121,3 +121,38 @@ def test_figures_and_video_subcommands_redraw_from_saved_results(quick_results, 
     assert result.returncode == 0, result.stderr
     assert len(list(out.glob("*.mp4"))) == 2 and len(list(out.glob("*.gif"))) == 2
     assert (out / "report.html").read_text().count("<video") == 2
+
+
+def test_beyond_the_paper_quick(quick_results, tmp_path):
+    out = tmp_path / "results"
+    shutil.copytree(quick_results, out)
+    result = run("beyond", "--quick", "--results", str(out))
+    assert result.returncode == 0, result.stderr
+    beyond = json.loads((out / "results.json").read_text())["beyond"]
+    assert set(beyond) == {"robustness", "identifiability", "model_selection", "online"}
+    noise_curve = beyond["robustness"]["axes"]["noise"]
+    assert [row["value"] for row in noise_curve] == [0.0, 0.001]
+    for row in noise_curve:
+        for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+            lo, hi = row[method]["ci95"]
+            assert lo <= row[method]["mean"] <= hi
+    for level in beyond["identifiability"]["levels"]:
+        for variant in level["variants"].values():
+            assert len(variant["cosine"]) == 6 and 0 <= variant["min_cosine"] <= 1
+    selection = beyond["model_selection"]
+    assert selection["selected_k"] in [row["k"] for row in selection["rows"]]
+    online = beyond["online"]["rows"]
+    assert online[-1]["n_seen"] == 40
+    assert len({row["online_state_bytes"] for row in online}) == 1       # constant memory
+    assert online[-1]["batch_stats_bytes"] > online[0]["batch_stats_bytes"]
+    page = (out / "report.html").read_text()
+    for figure in ("fig5_robustness.png", "fig6_identifiability.png", "fig7_model_selection.png",
+                   "fig8_online.png"):
+        assert (out / figure).is_file() and figure in page
+    assert "Beyond the paper" in page
+
+
+def test_beyond_needs_a_reproduction(tmp_path):
+    result = run("online", "--results", str(tmp_path))
+    assert result.returncode == 2
+    assert "results.json: missing; run 'ifc-bench reproduce --out" in result.stderr

@@ -209,3 +209,23 @@ def test_init_array_starts_from_given_atoms():
     assert model.loss_history_[0] < 1e-9 * stats.yy.sum()
     with pytest.raises(ValueError, match=r"init: expected 2 atoms"):
         DictionaryLearner(FEATURES, 2, lam=LAM, init=dictionary).fit(stats)
+
+
+def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss():
+    from ifc.online import OnlineDictionaryLearner
+    rng = np.random.default_rng(15)
+    dictionary, _, stats = _tasks(rng, 200, 6, starts_per_task=4)
+    online = OnlineDictionaryLearner(FEATURES, 6, lam=LAM)
+    sizes, losses = [], []
+    for start in range(0, 200, 50):
+        online.partial_fit(stats[np.arange(start, start + 50)])
+        sizes.append(online.quadratic_.nbytes + online.linear_.nbytes)
+        losses.append(dictionary_loss(stats, online.components_, online.transform(stats)))
+    assert online.n_seen_ == 200 and len(set(sizes)) == 1
+    # One pass never revisits a demonstration, so it is approximate: the loss over all the
+    # demonstrations falls as they arrive, to a small fraction of ‖Y‖², and the span comes
+    # within a few degrees (the batch learner, test_full_learner_recovers_the_span: 0.01°).
+    assert all(later < earlier for earlier, later in zip(losses, losses[1:]))
+    assert losses[-1] < 1e-4 * stats.yy.sum()
+    assert np.degrees(principal_angles(dictionary, online.components_)).max() < 10
+    assert online.fit(stats[np.arange(50)]).n_seen_ == 50

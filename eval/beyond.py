@@ -1,0 +1,123 @@
+"""The experiments beyond the paper (its section 5), each a section of results.json and a figure.
+
+``run_section`` reads the results directory of a reproduction, runs one experiment, stores
+its section under ``results["beyond"][name]`` and draws its figure; the report then shows
+every section present.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+from .dataset import load_dataset
+from .experiments import Config
+from .files import DatasetError
+
+__all__ = ["SECTIONS", "run_section", "summary_lines"]
+
+SECTIONS = {
+    "robustness": ("fig5_robustness.png", "Robustness of 4.2 to noise, N and T"),
+    "identifiability": ("fig6_identifiability.png", "Identifiability under constraints"),
+    "model_selection": ("fig7_model_selection.png", "Model selection: held-out loss against K"),
+    "online": ("fig8_online.png", "Online learning against the batch learner"),
+}
+"""Section name → (figure file, title), in report order."""
+
+
+def _body_factory(dataset, n_steps):
+    from .body import Body
+    return Body(dataset.make_features(), lam=dataset.lam, n_steps=n_steps)
+
+
+def run_section(name, results_dir, quick=False, progress=None):
+    """Run experiment ``name`` on the reproduction in ``results_dir``; returns its section.
+
+    The reproduction's configuration (seed, sizes) is read from its results.json; ``quick``
+    shrinks the experiment itself (fewer K, seeds, points, initializations) for tests.
+    """
+    from . import pipeline
+    results_dir = Path(results_dir)
+    results_path = results_dir / "results.json"
+    if not results_path.is_file():
+        raise DatasetError(f"{results_path}: missing; run 'ifc-bench reproduce --out "
+                           f"{results_dir}' first")
+    try:
+        results = json.loads(results_path.read_text())
+        config = Config(**{**results["config"],
+                           "noise_levels": tuple(results["config"]["noise_levels"])})
+    except (ValueError, KeyError, TypeError) as exc:
+        raise DatasetError(f"{results_path}: not an ifc-bench results file ({exc!r}); run "
+                           f"'ifc-bench reproduce --out {results_dir}' again") from None
+    say = progress or (lambda message: None)
+    if name == "robustness":
+        from .robustness import AXES, BASE, QUICK_AXES, plot_robustness, run_robustness
+        base_point = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else BASE
+        section = run_robustness(
+            config, pipeline.record, _body_factory,
+            seeds=(config.seed,) if quick else tuple(config.seed + i for i in range(3)),
+            axes=QUICK_AXES if quick else AXES, base_point=base_point, progress=say)
+        plot = plot_robustness
+    else:
+        dataset = load_dataset(results_dir / "demos.npz")
+        if name == "identifiability":
+            from .identifiability import plot_identifiability, run_identifiability
+            section = run_identifiability(dataset, config, n_init=1 if quick else 3)
+            plot = plot_identifiability
+        elif name == "model_selection":
+            from .model_selection import plot_model_selection, run_model_selection
+            section = run_model_selection(dataset, config,
+                                          ks=range(2, 9) if quick else range(2, 13),
+                                          n_init=1 if quick else 2)
+            plot = plot_model_selection
+        elif name == "online":
+            from .online_learning import plot_online, run_online
+            section = run_online(dataset, config, batch_size=10 if quick else 20,
+                                 n_init=1 if quick else 2)
+            plot = plot_online
+        else:
+            raise ValueError(f"name: expected one of {list(SECTIONS)}, got {name!r}")
+    section = pipeline._finite_json({**section, "config": dataclasses.asdict(config),
+                                     "quick": bool(quick)})
+    figure, _ = SECTIONS[name]
+    plot(section, results_dir / figure)
+    results.setdefault("beyond", {})[name] = section
+    pipeline.write_json_atomic(results_path, results)
+    return section
+
+
+def summary_lines(results):
+    """One sentence per section present, with the numbers a reader looks for first."""
+    beyond = results.get("beyond", {})
+    lines = []
+    if "robustness" in beyond:
+        axes = beyond["robustness"]["axes"]
+        noise = axes.get("noise", [])
+        if noise:
+            last = noise[-1]
+            lines.append(("robustness", f"At the largest noise (σ = {last['value']:g}) the mean "
+                          "new-start rel L2 is " + ", ".join(
+                              f"{m.replace('_', ' ')} {last[m]['mean']:.3g}"
+                              for m in ("flat", "from_coefficients", "full",
+                                        "behavior_cloning")) +
+                          f" (over {len(beyond['robustness']['seeds'])} seed(s))."))
+    if "identifiability" in beyond:
+        parts = []
+        for level in beyond["identifiability"]["levels"]:
+            parts.append(f"σ = {level['noise']:g}: " + ", ".join(
+                f"{name.replace('_', ' ')} min cosine {v['min_cosine']:.2f}"
+                for name, v in level["variants"].items()))
+        lines.append(("identifiability", "Worst matched atom (target ≥ 0.95 for every atom): "
+                      + "; ".join(parts) + "."))
+    if "model_selection" in beyond:
+        s = beyond["model_selection"]
+        lines.append(("model_selection", f"The one-SE rule on held-out loss selects K = "
+                      f"{s['selected_k']} (true K = {s['true_k']}; noise σ = {s['noise']:g})."))
+    if "online" in beyond:
+        s = beyond["online"]
+        lines.append(("online", f"After all {s['rows'][-1]['n_seen']} demonstrations the online "
+                      f"learner's loss is {s['final_ratio']:.3f}× the batch learner's (target "
+                      f"≤ {s['target_ratio']}), in {s['rows'][-1]['online_state_bytes'] / 1e3:.0f}"
+                      f" kB against {s['rows'][-1]['batch_stats_bytes'] / 1e3:.0f} kB."))
+    return lines
