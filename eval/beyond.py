@@ -22,6 +22,8 @@ SECTIONS = {
     "identifiability": ("fig6_identifiability.png", "Identifiability under constraints"),
     "model_selection": ("fig7_model_selection.png", "Model selection: held-out loss against K"),
     "online": ("fig8_online.png", "Online learning against the batch learner"),
+    "incremental": ("fig9_incremental.png", "Incremental discovery of a withheld primitive"),
+    "regressions": ("fig10_regressions.png", "Other regressions: ridge, Huber, lasso"),
 }
 """Section name → (figure file, title), in report order."""
 
@@ -76,6 +78,16 @@ def run_section(name, results_dir, quick=False, progress=None):
             section = run_online(dataset, config, batch_size=10 if quick else 20,
                                  n_init=1 if quick else 2)
             plot = plot_online
+        elif name == "regressions":
+            from .regressions import plot_regressions, run_regressions
+            models = pipeline.load_models(results_dir / "models.npz", config)
+            section = run_regressions(dataset, models, config,
+                                      _body_factory(dataset, config.n_steps))
+            plot = plot_regressions
+        elif name == "incremental":
+            from .incremental_discovery import plot_incremental, run_incremental
+            section = run_incremental(dataset, config, n_init=1 if quick else 3)
+            plot = plot_incremental
         else:
             raise ValueError(f"name: expected one of {list(SECTIONS)}, got {name!r}")
     section = pipeline._finite_json({**section, "config": dataclasses.asdict(config),
@@ -120,4 +132,29 @@ def summary_lines(results):
                       f"learner's loss is {s['final_ratio']:.3f}× the batch learner's (target "
                       f"≤ {s['target_ratio']}), in {s['rows'][-1]['online_state_bytes'] / 1e3:.0f}"
                       f" kB against {s['rows'][-1]['batch_stats_bytes'] / 1e3:.0f} kB."))
+    if "regressions" in beyond:
+        s = beyond["regressions"]
+        parts = []
+        for condition, table in s["conditions"].items():
+            best = min(((step, r, v["rel_l2_mean"]) for step, rows in table.items()
+                        for r, v in rows.items()), key=lambda x: x[2])
+            ls = table["coefficients"]["least_squares"]["rel_l2_mean"]
+            hub = table["coefficients"]["huber"]["rel_l2_mean"]
+            parts.append(f"{condition.replace('_', ' ')}: coefficients by least squares "
+                         f"{ls:.3g}, by Huber {hub:.3g}; best {best[1].replace('_', ' ')} "
+                         f"({best[0]}) {best[2]:.3g}")
+        lines.append(("regressions", "Mean new-start rel L2 (σ = "
+                      f"{s['noise']:g}): " + "; ".join(parts) + "."))
+    if "incremental" in beyond:
+        parts = []
+        for level in beyond["incremental"]["levels"]:
+            rows = level["rows"]
+            parts.append(f"σ = {level['noise']:g}: the part outside the known span at cosine "
+                         f"{min(r['free_unexplained_cosine'] for r in rows):.2f}–"
+                         f"{max(r['free_unexplained_cosine'] for r in rows):.2f} (free "
+                         f"coefficients), whole atoms at "
+                         f"{min(r['non_negative_cosine'] for r in rows):.2f}–"
+                         f"{max(r['non_negative_cosine'] for r in rows):.2f} (non-negative)")
+        lines.append(("incremental", "Each primitive withheld in turn and learned beside the "
+                      "other five: " + "; ".join(parts) + "."))
     return lines

@@ -134,7 +134,9 @@ def _parser():
                             ("identifiability", "constrained learners' atoms against the truth"),
                             ("model-selection", "held-out loss against K"),
                             ("online", "partial_fit on a stream against the batch learner"),
-                            ("beyond", "all four experiments beyond the paper")):
+                            ("incremental", "learn a withheld primitive beside the known ones"),
+                            ("regressions", "ridge, Huber and lasso for equations 3 and 6"),
+                            ("beyond", "all the experiments beyond the paper")):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--results", type=Path, default=Path("results"),
                        help="a reproduction's directory (default ./results); its results.json "
@@ -184,7 +186,8 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 def _run(args):
     from . import pipeline
-    if args.command in ("robustness", "identifiability", "model-selection", "online", "beyond"):
+    if args.command in ("robustness", "identifiability", "model-selection", "online",
+                        "incremental", "regressions", "beyond"):
         import json
         from .beyond import SECTIONS, run_section
         from .robustness import n_points

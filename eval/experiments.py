@@ -148,6 +148,50 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
     return fitted
 
 
+@dataclasses.dataclass(frozen=True)
+class Protocol:
+    """The evaluation tasks, starts and demonstrator trajectories, the same for every method."""
+
+    test_coefficients: np.ndarray
+    """Unobserved mixtures, (M, K)."""
+    test_betas: np.ndarray
+    """Their β = D a, (M, F)."""
+    train_eval_starts: np.ndarray
+    """4.1: a random start per training task, (N, 2)."""
+    test_eval_starts: np.ndarray
+    """4.1: a random start per unobserved task, (M, 2)."""
+    demo_starts: np.ndarray
+    """4.2: the demonstrator's start per task, (M, 2)."""
+    new_starts: np.ndarray
+    """4.2: new starts, n_new_starts per task, task-major, (M·n_new, 2)."""
+    ref_train: object
+    """The demonstrator from train_eval_starts (a BatchRollout)."""
+    ref_test: object
+    """The demonstrator from test_eval_starts."""
+    demo: object
+    """4.2's one demonstration per task, from demo_starts."""
+    ref_new: object
+    """The demonstrator from new_starts."""
+
+
+def protocol(train: DemoDataset, config: Config, body) -> Protocol:
+    """Draw the evaluation tasks and starts (seeded by config.seed) and run the demonstrator."""
+    dictionary = train.dictionary
+    n_test, n_new = config.n_test, config.n_new_starts
+    rng = np.random.default_rng([config.seed, 1])
+    test_coefficients = sample_mixtures(rng, n_test, dictionary.shape[1])
+    train_eval_starts = rng.uniform(0, 1, (len(train), 2))
+    test_eval_starts = rng.uniform(0, 1, (n_test, 2))
+    demo_starts = rng.uniform(0, 1, (n_test, 2))
+    new_starts = rng.uniform(0, 1, (n_test, n_new, 2)).reshape(-1, 2)
+    test_betas = mix(dictionary, test_coefficients)
+    return Protocol(
+        test_coefficients, test_betas, train_eval_starts, test_eval_starts, demo_starts,
+        new_starts, body.run_betas(mix(dictionary, train.coefficients), train_eval_starts),
+        body.run_betas(test_betas, test_eval_starts), body.run_betas(test_betas, demo_starts),
+        body.run_betas(np.repeat(test_betas, n_new, axis=0), new_starts))
+
+
 def evaluate(train: DemoDataset, fitted, body, config: Config, progress=None):
     """Run the imitation protocols of 4.1 and 4.2 on the body, at every noise level.
 
@@ -176,19 +220,12 @@ def evaluate(train: DemoDataset, fitted, body, config: Config, progress=None):
     features = train.make_features()
     dictionary = train.dictionary
     n_test, n_new = config.n_test, config.n_new_starts
-    rng = np.random.default_rng([config.seed, 1])
-    test_coefficients = sample_mixtures(rng, n_test, dictionary.shape[1])
-    train_eval_starts = rng.uniform(0, 1, (len(train), 2))
-    test_eval_starts = rng.uniform(0, 1, (n_test, 2))
-    demo_starts = rng.uniform(0, 1, (n_test, 2))
-    new_starts = rng.uniform(0, 1, (n_test, n_new, 2)).reshape(-1, 2)
-    test_betas = mix(dictionary, test_coefficients)
-
     say("demonstrator: reference trajectories and the 4.2 demonstrations")
-    ref_train = body.run_betas(mix(dictionary, train.coefficients), train_eval_starts)
-    ref_test = body.run_betas(test_betas, test_eval_starts)
-    demo = body.run_betas(test_betas, demo_starts)
-    ref_new = body.run_betas(np.repeat(test_betas, n_new, axis=0), new_starts)
+    p = protocol(train, config, body)
+    test_coefficients, test_betas = p.test_coefficients, p.test_betas
+    train_eval_starts, test_eval_starts = p.train_eval_starts, p.test_eval_starts
+    demo_starts, new_starts, demo, ref_new = p.demo_starts, p.new_starts, p.demo, p.ref_new
+    ref_train, ref_test = p.ref_train, p.ref_test
 
     shown = example_tasks(demo.positions)           # 4.2's examples, by their demonstration
     shown_train = example_tasks(ref_train.positions)

@@ -82,13 +82,12 @@ def _d_step_exact(packed: _Packed, coefficients, ridge=0.0):
     return x.reshape(coefficients.shape[1], packed.f).T
 
 
-def _d_step_projected(packed: _Packed, stats: DemoStats, a_step: "_AStep", mu):
-    """The Gauss–Newton step on the variable-projection loss L(D, A*(D)), damped by μ (relative to the mean diagonal).
+def _projected_system(packed: _Packed, stats: DemoStats, a_step: "_AStep"):
+    """The Gauss–Newton system of the variable-projection loss L(D, A*(D)).
 
     Eliminating each a_i from the joint Gauss–Newton system leaves, for δ = vec(δD),
-    [Σ_i (a_i a_iᵀ) ⊗ (G_i − P_i) + μI] δ = vec(Σ_i (h_i − G_i D a_i) a_iᵀ), with
-    P_i = G_i D (DᵀG_iD)⁻¹ DᵀG_i. It moves D along the directions the A-step cannot undo,
-    which the alternating steps of equation 5 explore only slowly. Returns δD (F, K).
+    S δ = r with S = Σ_i (a_i a_iᵀ) ⊗ (G_i − P_i), P_i = G_i D (DᵀG_iD)⁻¹ DᵀG_i, and
+    r = vec(Σ_i (h_i − G_i D a_i) a_iᵀ). Returns S (FK, FK) and r (FK).
     """
     a = a_step.coefficients
     g_d = a_step.g_d                                                           # (N, F, K)
@@ -99,11 +98,23 @@ def _d_step_projected(packed: _Packed, stats: DemoStats, a_step: "_AStep", mu):
     proj = np.matmul(np.matmul(g_d, inverse), np.swapaxes(g_d, 1, 2))          # P_i
     s, _ = packed.normal_equations(a, minus=proj)
     residual = stats.moment - np.matmul(g_d, a[..., None])[..., 0]             # (N, F)
-    r = (residual.T @ a).T.reshape(-1)
+    return s, (residual.T @ a).T.reshape(-1)
+
+
+def _damped_solve(s, r, mu):
+    """(S + μ·mean(diag S)·I)⁻¹ r: a Levenberg–Marquardt step."""
+    s = s.copy()
     diag = np.diag_indices_from(s)
     s[diag] += mu * max(s[diag].mean(), 1e-300)
-    delta = _solve_psd(s, r)
-    return delta.reshape(a.shape[1], packed.f).T
+    return _solve_psd(s, r)
+
+
+def _d_step_projected(packed: _Packed, stats: DemoStats, a_step: "_AStep", mu):
+    """The Gauss–Newton step on L(D, A*(D)) (``_projected_system``), damped by μ relative to
+    the mean diagonal. It moves D along the directions the A-step cannot undo, which the
+    alternating steps of equation 5 explore only slowly. Returns δD (F, K)."""
+    delta = _damped_solve(*_projected_system(packed, stats, a_step), mu)
+    return delta.reshape(a_step.coefficients.shape[1], packed.f).T
 
 
 def _gradient_d(stats, dictionary, coefficients):

@@ -129,7 +129,17 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     result = run("beyond", "--quick", "--results", str(out))
     assert result.returncode == 0, result.stderr
     beyond = json.loads((out / "results.json").read_text())["beyond"]
-    assert set(beyond) == {"robustness", "identifiability", "model_selection", "online"}
+    assert set(beyond) == {"robustness", "identifiability", "model_selection", "online",
+                           "incremental", "regressions"}
+    for table in beyond["regressions"]["conditions"].values():
+        assert set(table) == {"flat", "coefficients"}
+        for rows in table.values():
+            assert set(rows) == {"least_squares", "ridge", "huber", "lasso"}
+            assert all(0 <= r["rel_l2_mean"] < 10 for r in rows.values())
+    for level in beyond["incremental"]["levels"]:
+        assert len(level["rows"]) == 6
+        for row in level["rows"]:
+            assert 0 <= row["free_unexplained_cosine"] <= 1 + 1e-12
     noise_curve = beyond["robustness"]["axes"]["noise"]
     assert [row["value"] for row in noise_curve] == [0.0, 0.001]
     for row in noise_curve:
@@ -147,7 +157,7 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     assert online[-1]["batch_stats_bytes"] > online[0]["batch_stats_bytes"]
     page = (out / "report.html").read_text()
     for figure in ("fig5_robustness.png", "fig6_identifiability.png", "fig7_model_selection.png",
-                   "fig8_online.png"):
+                   "fig8_online.png", "fig9_incremental.png", "fig10_regressions.png"):
         assert (out / figure).is_file() and figure in page
     assert "Beyond the paper" in page
 

@@ -229,3 +229,45 @@ def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss():
     assert losses[-1] < 1e-4 * stats.yy.sum()
     assert np.degrees(principal_angles(dictionary, online.components_)).max() < 10
     assert online.fit(stats[np.arange(50)]).n_seen_ == 50
+
+
+def test_incremental_learner_finds_the_unexplained_part_of_a_withheld_atom():
+    from ifc.incremental import IncrementalDictionaryLearner
+    rng = np.random.default_rng(16)
+    dictionary, _, stats = _tasks(rng, 150, 4, starts_per_task=2)
+    known = dictionary[:, :3]
+    model = IncrementalDictionaryLearner(FEATURES, known, lam=LAM, random_state=0).fit(stats)
+    assert model.components_.shape == (25, 4)
+    assert np.array_equal(model.components_[:, :3], known)       # the known atoms stay put
+    basis, _ = np.linalg.qr(known)
+    truth = dictionary[:, 3] - basis @ (basis.T @ dictionary[:, 3])
+    found = model.new_atoms_[:, 0] - basis @ (basis.T @ model.new_atoms_[:, 0])
+    assert abs(found @ truth) / np.linalg.norm(found) / np.linalg.norm(truth) > 1 - 1e-8
+    with pytest.raises(ValueError, match="known"):
+        IncrementalDictionaryLearner(FEATURES, known[:10], lam=LAM).fit(stats)
+
+
+def test_huber_ignores_gross_outliers_that_least_squares_follows():
+    from ifc.robust import huber_fit
+    rng = np.random.default_rng(17)
+    x = rng.standard_normal((400, 5))
+    w = rng.standard_normal(5)
+    y = x @ w + 0.01 * rng.standard_normal(400)
+    y[:20] += 50.0                                   # 5% gross outliers
+    least_squares = np.linalg.lstsq(x, y, rcond=None)[0]
+    assert np.linalg.norm(huber_fit(y, x) - w) < 0.01 < np.linalg.norm(least_squares - w)
+    with pytest.raises(ValueError, match="y, x"):
+        huber_fit(y[:-1], x)
+
+
+def test_lasso_from_stats_satisfies_its_optimality_conditions():
+    from ifc.robust import lasso_from_stats
+    rng = np.random.default_rng(18)
+    _, _, stats = _tasks(rng, 10, 3, starts_per_task=6)
+    l1 = 0.1 * np.trace(stats.gram, axis1=1, axis2=2).mean() / 25
+    beta = lasso_from_stats(stats, l1)
+    grad = 2 * (stats.moment - np.einsum("nfg,ng->nf", stats.gram, beta))
+    zero = np.abs(beta) < 1e-10
+    assert zero.any() and (~zero).any()
+    assert np.all(np.abs(grad[zero]) <= l1 * (1 + 1e-5))
+    assert np.allclose(grad[~zero], l1 * np.sign(beta[~zero]), rtol=1e-4, atol=1e-6 * l1)

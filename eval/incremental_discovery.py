@@ -1,0 +1,73 @@
+"""Incremental discovery: each primitive in turn is withheld and learned beside the other five.
+
+A new atom is determined only up to what the known atoms already span: with free
+coefficients, d and d + D_known r explain the demonstrations equally well. So the recovered
+part is compared first: the cosine between the components of the learned and the true atom
+orthogonal to span(known). With non-negative coefficients the raw cosine is reported too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ifc.incremental import IncrementalDictionaryLearner
+
+from .experiments import _relative_ridge, _train_stats, response_of
+from .primitives import PRIMITIVES
+
+__all__ = ["run_incremental", "plot_incremental"]
+
+
+def _cosine(a, b):
+    return float(abs(a @ b) / max(np.linalg.norm(a) * np.linalg.norm(b), 1e-300))
+
+
+def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
+    """Cosines of each withheld primitive, learned with free and non-negative coefficients."""
+    features, true = dataset.make_features(), dataset.dictionary
+    names = list(PRIMITIVES)[: true.shape[1]]
+    out = {"primitives": names, "levels": []}
+    for index, noise in enumerate(noise_levels):
+        stats = _train_stats(dataset, noise, 40 + index, config.seed, response_of(dataset))
+        ridge = _relative_ridge(stats, config.coef_ridge)
+        rows = []
+        for j in range(true.shape[1]):
+            known = np.delete(true, j, axis=1)
+            basis, _ = np.linalg.qr(known)
+            unexplained = true[:, j] - basis @ (basis.T @ true[:, j])
+            row = {"withheld": names[j],
+                   "n_demos_using_it": int((dataset.coefficients[:, j] > 0).sum())}
+            for label, positive in (("free", False), ("non_negative", True)):
+                new = IncrementalDictionaryLearner(
+                    features, known, lam=dataset.lam, ridge=ridge, positive=positive,
+                    n_init=n_init, random_state=config.seed).fit(stats).new_atoms_[:, 0]
+                row[f"{label}_unexplained_cosine"] = _cosine(
+                    new - basis @ (basis.T @ new), unexplained)
+                row[f"{label}_cosine"] = _cosine(new, true[:, j])
+            rows.append(row)
+        out["levels"].append({"noise": noise, "rows": rows})
+    return out
+
+
+def plot_incremental(section, path):
+    """Per withheld primitive: cosine of the unexplained part, free and non-negative."""
+    import matplotlib.pyplot as plt
+    levels = section["levels"]
+    fig, axes = plt.subplots(1, len(levels), figsize=(6.5 * len(levels), 4.4), squeeze=False,
+                             constrained_layout=True)
+    for ax, level in zip(axes[0], levels):
+        rows = level["rows"]
+        x = np.arange(len(rows))
+        bars = (("free_unexplained_cosine", "free a: part outside span(known)"),
+                ("non_negative_unexplained_cosine", "a ≥ 0: part outside span(known)"),
+                ("non_negative_cosine", "a ≥ 0: whole atom"))
+        for j, (key, label) in enumerate(bars):
+            ax.bar(x + (j - 1) * 0.27, [r[key] for r in rows], 0.27, label=label)
+        ax.set_xticks(x, [r["withheld"].replace("_", "\n") for r in rows], fontsize=8)
+        ax.set_ylim(0, 1.02)
+        ax.set_ylabel("|cosine| to the withheld primitive")
+        ax.set_title(f"observation noise σ = {level['noise']:g}")
+        ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Incremental discovery: one primitive withheld, learned beside the other five")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,142 @@
+"""Incremental discovery: new primitives learned from what the known ones leave unexplained.
+
+Section 5: "if one already knows all but one primitive behavior present in the scene, it is
+possible to identify the unexplained parts of the behavior and learn it as a new primitive."
+The known atoms stay fixed; only the new ones move, by Levenberg–Marquardt steps on the
+variable-projection loss L(D, A*(D)) restricted to their block (the full learner's
+"projected" D-step). They start from the leading directions of the per-demonstration residual
+estimates, and from ``n_init − 1`` random directions; the lowest loss is kept.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dictionary import (_AStep, _check_dictionary, _check_positive_int, _damped_solve,
+                         _Packed, _projected_system, _unit_atoms, infer_coefficients)
+from .features import RBFFeatures
+from .validation import as_demo_stats, check_is_fitted, check_nonneg
+
+__all__ = ["IncrementalDictionaryLearner"]
+
+
+def _residual_directions(stats, known, n_new, ridge, rel=1e-3):
+    """Leading directions, orthogonal to span(known), of the ridge estimates of what the
+    known atoms leave unexplained in each demonstration: (F, n_new)."""
+    a = _AStep(stats, known, ridge).coefficients
+    residual = stats.moment - np.matmul(stats.gram, (a @ known.T)[..., None])[..., 0]
+    eps = rel * np.trace(stats.gram, axis1=1, axis2=2).mean() / stats.n_features
+    betas = np.linalg.solve(stats.gram + max(eps, 1e-300) * np.eye(stats.n_features),
+                            residual[..., None])[..., 0]
+    basis, _ = np.linalg.qr(known)
+    betas -= (betas @ basis) @ basis.T
+    _, _, vt = np.linalg.svd(betas, full_matrices=False)
+    return vt[:n_new].T.copy()
+
+
+class IncrementalDictionaryLearner:
+    """Learn ``n_new`` atoms beside K₀ known ones, which stay fixed (section 5).
+
+    Parameters
+    ----------
+    features : RBFFeatures
+    known : array of shape (F, K₀)
+        The primitives already known.
+    n_new : int, default 1
+    lam : float, default 1.0
+    ridge : float, default 0.0
+        Ridge on the coefficients.
+    positive : bool, default False
+        Non-negative coefficients.
+    max_iter : int, default 200
+    tol : float, default 1e-8
+        Stop when a step lowers the loss by less than tol times the loss.
+    n_init : int, default 3
+        Starts: the residual directions, then random ones.
+    random_state : None, int or numpy.random.Generator
+
+    Attributes
+    ----------
+    components_ : ndarray of shape (F, K₀ + n_new)
+        The known atoms, then the new ones (unit norm).
+    new_atoms_ : ndarray of shape (F, n_new)
+    coefficients_ : ndarray of shape (N, K₀ + n_new)
+    loss_history_ : list of float
+    n_iter_ : int
+    """
+
+    def __init__(self, features: RBFFeatures, known, n_new=1, *, lam=1.0, ridge=0.0,
+                 positive=False, max_iter=200, tol=1e-8, n_init=3, random_state=None):
+        self.features = features
+        self.known = known
+        self.n_new = n_new
+        self.lam = lam
+        self.ridge = ridge
+        self.positive = positive
+        self.max_iter = max_iter
+        self.tol = tol
+        self.n_init = n_init
+        self.random_state = random_state
+
+    def fit(self, demonstrations):
+        """Learn the new atoms from demonstrations (Trajectory sequence or DemoStats)."""
+        stats = as_demo_stats(demonstrations, self.features, self.lam)
+        f = stats.n_features
+        known = _check_dictionary(self.known, f, "known")
+        n_new = _check_positive_int(self.n_new, "n_new")
+        if known.shape[1] + n_new > f:
+            raise ValueError(f"n_new: expected K₀ + n_new <= F = {f}, got "
+                             f"{known.shape[1]} + {n_new}")
+        ridge = check_nonneg(self.ridge, "ridge")
+        max_iter = _check_positive_int(self.max_iter, "max_iter")
+        tol = check_nonneg(self.tol, "tol")
+        n_init = _check_positive_int(self.n_init, "n_init")
+        k0, k = known.shape[1], known.shape[1] + n_new
+        packed = _Packed(stats)
+        free = slice(k0 * f, k * f)
+        rng = np.random.default_rng(self.random_state)
+        best = None
+        for run in range(n_init):
+            start = (_residual_directions(stats, known, n_new, ridge) if run == 0
+                     else rng.standard_normal((f, n_new)))
+            result = self._descend(stats, packed, known, _unit_atoms(start), free, ridge,
+                                   max_iter, tol)
+            if best is None or result[2][-1] < best[2][-1]:
+                best = result
+        new, step, history, n_iter = best
+        self.components_ = np.hstack([known, new])
+        self.new_atoms_ = new
+        self.coefficients_ = step.coefficients
+        self.loss_history_ = history
+        self.n_iter_ = n_iter
+        return self
+
+    def _descend(self, stats, packed, known, new, free, ridge, max_iter, tol):
+        """LM on the new atoms' block from ``new``: (new, last A-step, history, n_iter)."""
+        positive = bool(self.positive)
+        f, n_new = new.shape
+        step = _AStep(stats, np.hstack([known, new]), ridge, positive)
+        history, mu, n_iter = [step.objective], 1e-3, 0
+        while n_iter < max_iter:
+            n_iter += 1
+            s, r = _projected_system(packed, stats, step)
+            while True:
+                delta = _damped_solve(s[free, free], r[free], mu).reshape(n_new, f).T
+                trial_new = _unit_atoms(new + delta)
+                trial = _AStep(stats, np.hstack([known, trial_new]), ridge, positive)
+                if trial.objective <= step.objective:
+                    new, step, mu = trial_new, trial, max(mu / 3.0, 1e-12)
+                    break
+                mu *= 5.0
+                if mu > 1e6:
+                    break
+            history.append(step.objective)
+            if history[-2] - history[-1] <= tol * abs(history[-2]):
+                break
+        return new, step, history, n_iter
+
+    def transform(self, demonstrations):
+        """Coefficients on the known and new atoms (equation 6): (M, K₀ + n_new)."""
+        check_is_fitted(self, "components_")
+        stats = as_demo_stats(demonstrations, self.features, self.lam)
+        return infer_coefficients(stats, self.components_, self.ridge, bool(self.positive))
