@@ -23,8 +23,7 @@ import time
 import numpy as np
 
 from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
-from ifc.dictionary import (DictionaryLearner, _a_step, _AStep, _d_step_exact,
-                            _d_step_projected, _Packed)
+from ifc.dictionary import DictionaryLearner, _a_step, _AStep, _d_step_exact, _lm_step, _Packed
 
 from .primitives import default_dictionary, sample_mixtures
 from .timing import median_time
@@ -50,7 +49,7 @@ def iteration_times(n, repeats):
     a0 = _AStep(stats, d0, 1e-9)
 
     def projected():
-        _AStep(stats, d0 + _d_step_projected(packed, stats, a0, 1e-3), 1e-9)
+        _lm_step(packed, stats, d0, a0, 1e-3, ridge=1e-9, positive=False, l1=0.0)
 
     def exact():
         _a_step(stats, _d_step_exact(packed, a0.coefficients), 1e-9)

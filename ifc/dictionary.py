@@ -109,12 +109,29 @@ def _damped_solve(s, r, mu):
     return _solve_psd(s, r)
 
 
-def _d_step_projected(packed: _Packed, stats: DemoStats, a_step: "_AStep", mu):
-    """The Gauss–Newton step on L(D, A*(D)) (``_projected_system``), damped by μ relative to
-    the mean diagonal. It moves D along the directions the A-step cannot undo, which the
-    alternating steps of equation 5 explore only slowly. Returns δD (F, K)."""
-    delta = _damped_solve(*_projected_system(packed, stats, a_step), mu)
-    return delta.reshape(a_step.coefficients.shape[1], packed.f).T
+def _lm_step(packed: _Packed, stats: DemoStats, dictionary, a_step: "_AStep", mu, *, ridge,
+             positive, l1, moving=None):
+    """One Levenberg–Marquardt step on L(D, A*(D)) (``_projected_system``), damped by μ
+    relative to the mean diagonal, moving only the atoms ``moving`` (default all).
+
+    It moves D along the directions the A-step cannot undo, which the alternating steps of
+    equation 5 explore only slowly. A step is taken only if it lowers the objective; each
+    refusal damps five times harder, up to μ = 1e6. Returns (D, its A-step, the next μ).
+    """
+    f, k = dictionary.shape
+    moving = np.arange(k) if moving is None else np.asarray(moving)
+    rows = (moving[:, None] * f + np.arange(f)).reshape(-1)     # their block of vec(D)
+    system, rhs = _projected_system(packed, stats, a_step)
+    system, rhs = system[np.ix_(rows, rows)], rhs[rows]
+    while mu <= 1e6:
+        trial_d = dictionary.copy()
+        delta = _damped_solve(system, rhs, mu).reshape(len(moving), f).T
+        trial_d[:, moving] = _unit_atoms(dictionary[:, moving] + delta)
+        trial = _AStep(stats, trial_d, ridge, positive, l1)
+        if trial.objective <= a_step.objective:
+            return trial_d, trial, max(mu / 3.0, 1e-12)
+        mu *= 5.0
+    return dictionary, a_step, mu
 
 
 def _gradient_d(stats, dictionary, coefficients):
@@ -396,17 +413,8 @@ def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, posit
     while n_iter < max_iter and a_step.objective > floor:
         n_iter += 1
         if d_step == "projected":
-            # Levenberg–Marquardt: accept only steps that lower L, else damp harder.
-            while True:
-                trial_d = dictionary + _d_step_projected(packed, stats, a_step, mu)
-                trial_d = _unit_atoms(trial_d)
-                trial = _AStep(stats, trial_d, a_ridge, positive, l1)
-                if trial.objective <= a_step.objective:
-                    dictionary, a_step, mu = trial_d, trial, max(mu / 3.0, 1e-12)
-                    break
-                mu *= 5.0
-                if mu > 1e6:
-                    break
+            dictionary, a_step, mu = _lm_step(packed, stats, dictionary, a_step, mu,
+                                              ridge=a_ridge, positive=positive, l1=l1)
         else:
             if d_step == "exact":
                 dictionary = _d_step_exact(packed, a_step.coefficients)

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dictionary import (_AStep, _check_dictionary, _check_positive_int, _damped_solve,
-                         _Packed, _projected_system, _unit_atoms, infer_coefficients)
+from .dictionary import (_AStep, _check_dictionary, _check_positive_int, _lm_step, _Packed,
+                         _unit_atoms, infer_coefficients)
 from .features import RBFFeatures
 from .validation import as_demo_stats, check_is_fitted, check_nonneg
 
@@ -91,16 +91,14 @@ class IncrementalDictionaryLearner:
         max_iter = _check_positive_int(self.max_iter, "max_iter")
         tol = check_nonneg(self.tol, "tol")
         n_init = _check_positive_int(self.n_init, "n_init")
-        k0, k = known.shape[1], known.shape[1] + n_new
         packed = _Packed(stats)
-        free = slice(k0 * f, k * f)
         rng = np.random.default_rng(self.random_state)
         best = None
         for run in range(n_init):
             start = (_residual_directions(stats, known, n_new, ridge) if run == 0
                      else rng.standard_normal((f, n_new)))
-            result = self._descend(stats, packed, known, _unit_atoms(start), free, ridge,
-                                   max_iter, tol)
+            result = self._descend(stats, packed, known, _unit_atoms(start), ridge, max_iter,
+                                   tol)
             if best is None or result[2][-1] < best[2][-1]:
                 best = result
         new, step, history, n_iter = best
@@ -111,29 +109,22 @@ class IncrementalDictionaryLearner:
         self.n_iter_ = n_iter
         return self
 
-    def _descend(self, stats, packed, known, new, free, ridge, max_iter, tol):
-        """LM on the new atoms' block from ``new``: (new, last A-step, history, n_iter)."""
+    def _descend(self, stats, packed, known, new, ridge, max_iter, tol):
+        """LM steps on the new atoms only, from ``new``: (new, last A-step, history, n_iter)."""
         positive = bool(self.positive)
-        f, n_new = new.shape
-        step = _AStep(stats, np.hstack([known, new]), ridge, positive)
+        k0 = known.shape[1]
+        dictionary = np.hstack([known, new])
+        moving = np.arange(k0, dictionary.shape[1])
+        step = _AStep(stats, dictionary, ridge, positive)
         history, mu, n_iter = [step.objective], 1e-3, 0
         while n_iter < max_iter:
             n_iter += 1
-            s, r = _projected_system(packed, stats, step)
-            while True:
-                delta = _damped_solve(s[free, free], r[free], mu).reshape(n_new, f).T
-                trial_new = _unit_atoms(new + delta)
-                trial = _AStep(stats, np.hstack([known, trial_new]), ridge, positive)
-                if trial.objective <= step.objective:
-                    new, step, mu = trial_new, trial, max(mu / 3.0, 1e-12)
-                    break
-                mu *= 5.0
-                if mu > 1e6:
-                    break
+            dictionary, step, mu = _lm_step(packed, stats, dictionary, step, mu, ridge=ridge,
+                                            positive=positive, l1=0.0, moving=moving)
             history.append(step.objective)
             if history[-2] - history[-1] <= tol * abs(history[-2]):
                 break
-        return new, step, history, n_iter
+        return dictionary[:, k0:], step, history, n_iter
 
     def transform(self, demonstrations):
         """Coefficients on the known and new atoms (equation 6): (M, K₀ + n_new)."""
