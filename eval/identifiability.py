@@ -1,10 +1,12 @@
 """Does constraining the coefficients make the learned atoms the demonstrator's? (section 5)
 
-Three full learners on the same demonstrations: unconstrained, non-negative, and non-negative
-sparse (L1). The constrained ones start inside the unconstrained solution's span (its atoms
-flipped so that most coefficients are positive) and from random atoms; the lowest objective
-is kept. Atoms are compared after order- and scale-invariant matching (cosine per atom) and
-by the principal angles between the spans.
+Four full learners on the same demonstrations: unconstrained; non-negative; non-negative
+sparse (an L1 penalty); and the sparsest rotation of the unconstrained solution
+(``ifc.rotation``, an L1 criterion solved exactly by linear programs) refined by the
+non-negative learner. The penalized ones start inside the unconstrained solution's span (its
+atoms flipped so that most coefficients are positive) and from random atoms; the lowest
+objective is kept. Atoms are compared after order- and scale-invariant matching (cosine per
+atom) and by the principal angles between the spans.
 """
 
 from __future__ import annotations
@@ -12,13 +14,15 @@ from __future__ import annotations
 import numpy as np
 
 from ifc import DictionaryLearner, match_atoms, principal_angles
+from ifc.rotation import sparsest_rotation
 
 from .experiments import _relative_ridge, _train_stats, response_of
 
 __all__ = ["VARIANTS", "run_identifiability", "plot_identifiability"]
 
 VARIANTS = {"unconstrained": {}, "non_negative": {"positive": True},
-            "non_negative_sparse": {"positive": True, "l1": 1e-3}}
+            "non_negative_sparse": {"positive": True, "l1": 1e-3},
+            "sparsest_rotation": {"positive": True}}
 """Learner keyword arguments; ``l1`` is relative to the Gram matrices' mean diagonal."""
 
 TARGET_COSINE = 0.95
@@ -48,6 +52,10 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
             if free is None:
                 model = _fit(stats, features, k, ridge, scale, kwargs, "flat", n_init, config.seed)
                 free = model
+            elif name == "sparsest_rotation":
+                rotated, _, _ = sparsest_rotation(free.components_, free.coefficients_, stats,
+                                                  random_state=config.seed)
+                model = _fit(stats, features, k, ridge, scale, kwargs, rotated, 1, config.seed)
             else:
                 signs = np.where(free.coefficients_.sum(axis=0) < 0, -1.0, 1.0)
                 inside = _fit(stats, features, k, ridge, scale, kwargs,
@@ -81,10 +89,11 @@ def plot_identifiability(section, path):
                    level["variants"][name]["cosine"], width, label=name.replace("_", " "))
         ax.axhline(section["target_cosine"], color="black", ls="--", lw=1, label="target 0.95")
         ax.set_xticks(range(k), [f"atom {i + 1}" for i in range(k)])
-        ax.set_ylim(0, 1.02)
+        ax.set_ylim(0, 1.25)
+        ax.set_yticks(np.linspace(0, 1, 6))
         ax.set_ylabel("|cosine| to the matched true atom")
         ax.set_title(f"observation noise σ = {level['noise']:g}")
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=7, loc="upper center", ncol=3)
     fig.suptitle("Identifiability: learned atoms against the demonstrator's after matching")
     fig.savefig(path, dpi=110)
     plt.close(fig)

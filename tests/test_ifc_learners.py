@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, FlatImitator,
-                 infer_coefficients,
+                 infer_coefficients, match_atoms,
                  NotFittedError, RBFFeatures, demo_stats, dictionary_loss, first_order_rollout,
                  principal_angles)
 
@@ -271,3 +271,20 @@ def test_lasso_from_stats_satisfies_its_optimality_conditions():
     assert zero.any() and (~zero).any()
     assert np.all(np.abs(grad[zero]) <= l1 * (1 + 1e-5))
     assert np.allclose(grad[~zero], l1 * np.sign(beta[~zero]), rtol=1e-4, atol=1e-6 * l1)
+
+
+def test_sparsest_rotation_undoes_an_unknown_mixing():
+    from ifc.rotation import sparsest_rotation
+    rng = np.random.default_rng(19)
+    dictionary = rng.standard_normal((25, 4))
+    coefficients = np.zeros((120, 4))
+    for row in coefficients:
+        used = rng.choice(4, size=2, replace=False)
+        row[used] = rng.uniform(0.5, 1.5, 2)
+    mixing = rng.standard_normal((4, 4))                  # what an unconstrained fit returns
+    found, codes, zeros = sparsest_rotation(dictionary @ mixing,
+                                            coefficients @ np.linalg.inv(mixing).T)
+    _, cosine, _ = match_atoms(dictionary, found)
+    assert np.all(cosine > 1 - 1e-9)
+    assert np.allclose(found @ codes.T, dictionary @ coefficients.T)
+    assert np.all(zeros >= 50) and np.all(codes > -1e-9)
