@@ -124,8 +124,9 @@ def summary_lines(results):
                       + "; ".join(parts) + "."))
     if "model_selection" in beyond:
         s = beyond["model_selection"]
-        lines.append(("model_selection", f"The one-SE rule on held-out loss selects K = "
-                      f"{s['selected_k']} (true K = {s['true_k']}; noise σ = {s['noise']:g})."))
+        lines.append(("model_selection", "The one-SE rule on held-out loss selects " + ", ".join(
+            f"K = {level['selected_k']} at σ = {level['noise']:g}" for level in s["levels"])
+            + f" (true K = {s['true_k']})."))
     if "online" in beyond:
         s = beyond["online"]
         lines.append(("online", f"After all {s['rows'][-1]['n_seen']} demonstrations the online "

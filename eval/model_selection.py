@@ -1,9 +1,12 @@
 """How many primitives do the demonstrations hold? Held-out reconstruction loss against K.
 
 A quarter of the demonstrations is held out. The full learner is fitted on the rest for each
-K; each held-out demonstration's coefficients are inferred from its first half and its second
-half is predicted (loss / ‖Y‖² of that half). K is chosen by the one-standard-error rule: the
-smallest K whose mean held-out loss is within one standard error of the best.
+K, from the largest K down: each fit is the better of a fresh one and one started from the
+K + 1 fit's K leading directions (usage-weighted), since fresh fits can stop in a local
+minimum exactly at the true K. Each held-out demonstration's coefficients are inferred from
+its first half and its second half is predicted (loss / ‖Y‖² of that half). K is chosen by
+the one-standard-error rule: the smallest K whose mean held-out loss is within one standard
+error of the best.
 """
 
 from __future__ import annotations
@@ -26,8 +29,8 @@ def _half_stats(dataset, positions, rows, first):
                       mask=mask, dt=dataset.dt, response=response_of(dataset))
 
 
-def run_model_selection(dataset, config, ks=range(2, 13), noise=0.0005, n_init=2):
-    """Held-out loss for each K (a JSON-able dict), and the K the one-SE rule picks."""
+def _select(dataset, config, ks, noise, n_init):
+    """One noise level: the rows (K, losses) and the selected K."""
     rng = np.random.default_rng([config.seed, 20])
     positions = observe(dataset.positions, noise, rng)
     order = rng.permutation(len(dataset))
@@ -39,41 +42,59 @@ def run_model_selection(dataset, config, ks=range(2, 13), noise=0.0005, n_init=2
     usable = (first.n_samples > 0) & (second.n_samples > 0) & (second.yy > 0)
     first, second = first[np.flatnonzero(usable)], second[np.flatnonzero(usable)]
     ridge = _relative_ridge(stats, config.coef_ridge)
-    rows = []
-    for k in ks:
-        if k > min(stats.n_features, len(stats)):
-            continue
-        model = DictionaryLearner(dataset.make_features(), k, ridge=ridge, n_init=n_init,
-                                  random_state=config.seed).fit(stats)
+    rows, previous = [], None
+    for k in sorted((k for k in ks if k <= min(stats.n_features, len(stats))), reverse=True):
+        fits = [DictionaryLearner(dataset.make_features(), k, ridge=ridge, n_init=n_init,
+                                  random_state=config.seed).fit(stats)]
+        if previous is not None:
+            used = previous.components_ * np.linalg.norm(previous.coefficients_, axis=0)
+            start = np.linalg.svd(used, full_matrices=False)[0][:, :k]
+            fits.append(DictionaryLearner(dataset.make_features(), k, ridge=ridge, init=start,
+                                          random_state=config.seed).fit(stats))
+        model = previous = min(fits, key=lambda m: m.loss_)
         a = infer_coefficients(first, model.components_, ridge)
         losses = np.array([dictionary_loss(second[[i]], model.components_, a[[i]])
                            for i in range(len(second))]) / second.yy
         rows.append({"k": int(k), "train_relative_loss": model.loss_ / float(stats.yy.sum()),
                      "heldout_mean": float(losses.mean()),
                      "heldout_se": float(losses.std(ddof=1) / np.sqrt(len(losses)))})
+    rows.reverse()
     best = min(rows, key=lambda r: r["heldout_mean"])
-    chosen = min(r["k"] for r in rows if r["heldout_mean"] <= best["heldout_mean"] + best["heldout_se"])
-    return {"noise": noise, "true_k": int(dataset.dictionary.shape[1]), "rows": rows,
-            "n_heldout": int(usable.sum()), "n_heldout_unusable": int((~usable).sum()),
-            "selected_k": int(chosen), "found_true_k": chosen == dataset.dictionary.shape[1]}
+    chosen = min(r["k"] for r in rows
+                 if r["heldout_mean"] <= best["heldout_mean"] + best["heldout_se"])
+    true_k = int(dataset.dictionary.shape[1])
+    return {"noise": noise, "rows": rows, "n_heldout": int(usable.sum()),
+            "n_heldout_unusable": int((~usable).sum()), "selected_k": int(chosen),
+            "found_true_k": chosen == true_k}
+
+
+def run_model_selection(dataset, config, ks=range(2, 13), noise_levels=(0.0, 0.0005),
+                        n_init=2):
+    """Held-out loss for each K at each noise level (a JSON-able dict), and the K selected."""
+    return {"true_k": int(dataset.dictionary.shape[1]),
+            "levels": [_select(dataset, config, ks, noise, n_init) for noise in noise_levels]}
 
 
 def plot_model_selection(section, path):
-    """Held-out and training loss against K, the true and the selected K marked."""
+    """Held-out and training loss against K, the true and the selected K marked, per level."""
     import matplotlib.pyplot as plt
-    rows = section["rows"]
-    k = [r["k"] for r in rows]
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
-    ax.errorbar(k, [r["heldout_mean"] for r in rows], yerr=[r["heldout_se"] for r in rows],
-                marker="o", capsize=3, label="held-out (second halves)")
-    ax.plot(k, [r["train_relative_loss"] for r in rows], "s--", label="training")
-    ax.axvline(section["true_k"], color="black", ls=":", label=f"true K = {section['true_k']}")
-    ax.axvline(section["selected_k"], color="tab:red", ls="--",
-               label=f"selected K = {section['selected_k']} (one-SE rule)")
-    ax.set_yscale("log")
-    ax.set_xlabel("K, primitives in the learned dictionary")
-    ax.set_ylabel("loss / ‖Y‖²")
-    ax.set_title(f"Model selection (observation noise σ = {section['noise']:g})")
-    ax.legend(fontsize=8)
+    levels = section["levels"]
+    fig, axes = plt.subplots(1, len(levels), figsize=(6.2 * len(levels), 4.2), squeeze=False,
+                             constrained_layout=True)
+    for ax, level in zip(axes[0], levels):
+        rows = level["rows"]
+        k = [r["k"] for r in rows]
+        ax.errorbar(k, [r["heldout_mean"] for r in rows], yerr=[r["heldout_se"] for r in rows],
+                    marker="o", capsize=3, label="held-out (second halves)")
+        ax.plot(k, [r["train_relative_loss"] for r in rows], "s--", label="training")
+        ax.axvline(section["true_k"], color="black", ls=":", label=f"true K = {section['true_k']}")
+        ax.axvline(level["selected_k"], color="tab:red", ls="--",
+                   label=f"selected K = {level['selected_k']} (one-SE rule)")
+        ax.set_yscale("log")
+        ax.set_xlabel("K, primitives in the learned dictionary")
+        ax.set_ylabel("loss / ‖Y‖²")
+        ax.set_title(f"observation noise σ = {level['noise']:g}")
+        ax.legend(fontsize=8)
+    fig.suptitle("Model selection: held-out loss against K")
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -149,8 +149,8 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     for level in beyond["identifiability"]["levels"]:
         for variant in level["variants"].values():
             assert len(variant["cosine"]) == 6 and 0 <= variant["min_cosine"] <= 1
-    selection = beyond["model_selection"]
-    assert selection["selected_k"] in [row["k"] for row in selection["rows"]]
+    for level in beyond["model_selection"]["levels"]:
+        assert level["selected_k"] in [row["k"] for row in level["rows"]]
     online = beyond["online"]["rows"]
     assert online[-1]["n_seen"] == 40
     assert len({row["online_state_bytes"] for row in online}) == 1       # constant memory
