@@ -66,6 +66,13 @@ class ResultsDir:
         return CostFunction(self.features, beta).grid_values(_RESOLUTION)
 
 
+def panel_row(n, width=6.2, height=4.2):
+    """A figure with one row of ``n`` panels: (fig, list of n axes)."""
+    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False,
+                             constrained_layout=True)
+    return fig, list(axes[0])
+
+
 def _matched(true, learned):
     """Learned atoms reordered and rescaled (sign included) onto the true ones."""
     order, cosine, scale = match_atoms(true, learned)

@@ -77,10 +77,11 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
 def plot_identifiability(section, path):
     """Per-atom cosine similarity of each variant, one panel per noise level."""
     import matplotlib.pyplot as plt
+
+    from .figures import panel_row
     levels = section["levels"]
-    fig, axes = plt.subplots(1, len(levels), figsize=(6 * len(levels), 4.2), squeeze=False,
-                             constrained_layout=True)
-    for ax, level in zip(axes[0], levels):
+    fig, axes = panel_row(len(levels), 6.0)
+    for ax, level in zip(axes, levels):
         names = list(level["variants"])
         k = len(level["variants"][names[0]]["cosine"])
         width = 0.8 / len(names)

@@ -52,10 +52,11 @@ def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
 def plot_incremental(section, path):
     """Per withheld primitive: cosine of the unexplained part, free and non-negative."""
     import matplotlib.pyplot as plt
+
+    from .figures import panel_row
     levels = section["levels"]
-    fig, axes = plt.subplots(1, len(levels), figsize=(6.5 * len(levels), 4.4), squeeze=False,
-                             constrained_layout=True)
-    for ax, level in zip(axes[0], levels):
+    fig, axes = panel_row(len(levels), 6.5, 4.4)
+    for ax, level in zip(axes, levels):
         rows = level["rows"]
         x = np.arange(len(rows))
         bars = (("free_unexplained_cosine", "free a: part outside span(known)"),
@@ -64,10 +65,11 @@ def plot_incremental(section, path):
         for j, (key, label) in enumerate(bars):
             ax.bar(x + (j - 1) * 0.27, [r[key] for r in rows], 0.27, label=label)
         ax.set_xticks(x, [r["withheld"].replace("_", "\n") for r in rows], fontsize=8)
-        ax.set_ylim(0, 1.02)
+        ax.set_ylim(0, 1.25)
+        ax.set_yticks(np.linspace(0, 1, 6))
         ax.set_ylabel("|cosine| to the withheld primitive")
         ax.set_title(f"observation noise σ = {level['noise']:g}")
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper center", ncol=3)
     fig.suptitle("Incremental discovery: one primitive withheld, learned beside the other five")
     fig.savefig(path, dpi=110)
     plt.close(fig)

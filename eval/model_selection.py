@@ -78,10 +78,11 @@ def run_model_selection(dataset, config, ks=range(2, 13), noise_levels=(0.0, 0.0
 def plot_model_selection(section, path):
     """Held-out and training loss against K, the true and the selected K marked, per level."""
     import matplotlib.pyplot as plt
+
+    from .figures import panel_row
     levels = section["levels"]
-    fig, axes = plt.subplots(1, len(levels), figsize=(6.2 * len(levels), 4.2), squeeze=False,
-                             constrained_layout=True)
-    for ax, level in zip(axes[0], levels):
+    fig, axes = panel_row(len(levels))
+    for ax, level in zip(axes, levels):
         rows = level["rows"]
         k = [r["k"] for r in rows]
         ax.errorbar(k, [r["heldout_mean"] for r in rows], yerr=[r["heldout_se"] for r in rows],

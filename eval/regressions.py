@@ -85,10 +85,11 @@ def run_regressions(dataset, models, config, body):
 def plot_regressions(section, path):
     """Mean new-start error with its 95% CI: regressions × step, one panel per condition."""
     import matplotlib.pyplot as plt
+
+    from .figures import panel_row
     conditions = section["conditions"]
-    fig, axes = plt.subplots(1, len(conditions), figsize=(6.2 * len(conditions), 4.2),
-                             squeeze=False, constrained_layout=True)
-    for ax, (condition, table) in zip(axes[0], conditions.items()):
+    fig, axes = panel_row(len(conditions))
+    for ax, (condition, table) in zip(axes, conditions.items()):
         x = np.arange(len(REGRESSIONS))
         for j, step in enumerate(table):
             means = np.array([table[step][r]["rel_l2_mean"] for r in REGRESSIONS])

@@ -80,11 +80,10 @@ def plot_robustness(section, path):
     """One panel per axis: each method's mean new-start error with its 95% band."""
     import matplotlib.pyplot as plt
 
-    from .figures import METHOD_LABELS
+    from .figures import METHOD_LABELS, panel_row
     axes = section["axes"]
-    fig, panels = plt.subplots(1, len(axes), figsize=(5.2 * len(axes), 4.2), squeeze=False,
-                               constrained_layout=True)
-    for ax, (axis, curve) in zip(panels[0], axes.items()):
+    fig, panels = panel_row(len(axes), 5.2)
+    for ax, (axis, curve) in zip(panels, axes.items()):
         x = np.array([row["value"] for row in curve], dtype=float)
         for method in METHODS:
             mean = [row[method]["mean"] for row in curve]
@@ -99,7 +98,7 @@ def plot_robustness(section, path):
         others = ", ".join(f"{k} = {v:g}" for k, v in section["base"].items() if k != axis)
         ax.set_title(others, fontsize=9)
         ax.grid(alpha=0.3)
-    panels[0][0].legend(fontsize=8)
+    panels[0].legend(fontsize=8)
     fig.suptitle(f"Robustness of experiment 4.2 from new starts; bands: 95% t-interval over "
                  f"{len(section['seeds'])} seed(s)")
     fig.savefig(path, dpi=110)
