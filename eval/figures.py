@@ -73,6 +73,15 @@ def panel_row(n, width=6.2, height=4.2):
     return fig, list(axes[0])
 
 
+def style_cosine_panel(ax, ylabel, noise):
+    """Axes of a |cosine| bar panel: [0, 1] with room for the legend above the bars."""
+    ax.set_ylim(0, 1.25)
+    ax.set_yticks(np.linspace(0, 1, 6))
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"observation noise σ = {noise:g}")
+    ax.legend(fontsize=7, loc="upper center", ncol=3)
+
+
 def _matched(true, learned):
     """Learned atoms reordered and rescaled (sign included) onto the true ones."""
     order, cosine, scale = match_atoms(true, learned)

@@ -78,7 +78,7 @@ def plot_identifiability(section, path):
     """Per-atom cosine similarity of each variant, one panel per noise level."""
     import matplotlib.pyplot as plt
 
-    from .figures import panel_row
+    from .figures import panel_row, style_cosine_panel
     levels = section["levels"]
     fig, axes = panel_row(len(levels), 6.0)
     for ax, level in zip(axes, levels):
@@ -90,11 +90,7 @@ def plot_identifiability(section, path):
                    level["variants"][name]["cosine"], width, label=name.replace("_", " "))
         ax.axhline(section["target_cosine"], color="black", ls="--", lw=1, label="target 0.95")
         ax.set_xticks(range(k), [f"atom {i + 1}" for i in range(k)])
-        ax.set_ylim(0, 1.25)
-        ax.set_yticks(np.linspace(0, 1, 6))
-        ax.set_ylabel("|cosine| to the matched true atom")
-        ax.set_title(f"observation noise σ = {level['noise']:g}")
-        ax.legend(fontsize=7, loc="upper center", ncol=3)
+        style_cosine_panel(ax, "|cosine| to the matched true atom", level["noise"])
     fig.suptitle("Identifiability: learned atoms against the demonstrator's after matching")
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -53,7 +53,7 @@ def plot_incremental(section, path):
     """Per withheld primitive: cosine of the unexplained part, free and non-negative."""
     import matplotlib.pyplot as plt
 
-    from .figures import panel_row
+    from .figures import panel_row, style_cosine_panel
     levels = section["levels"]
     fig, axes = panel_row(len(levels), 6.5, 4.4)
     for ax, level in zip(axes, levels):
@@ -65,11 +65,7 @@ def plot_incremental(section, path):
         for j, (key, label) in enumerate(bars):
             ax.bar(x + (j - 1) * 0.27, [r[key] for r in rows], 0.27, label=label)
         ax.set_xticks(x, [r["withheld"].replace("_", "\n") for r in rows], fontsize=8)
-        ax.set_ylim(0, 1.25)
-        ax.set_yticks(np.linspace(0, 1, 6))
-        ax.set_ylabel("|cosine| to the withheld primitive")
-        ax.set_title(f"observation noise σ = {level['noise']:g}")
-        ax.legend(fontsize=7, loc="upper center", ncol=3)
+        style_cosine_panel(ax, "|cosine| to the withheld primitive", level["noise"])
     fig.suptitle("Incremental discovery: one primitive withheld, learned beside the other five")
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -4,12 +4,10 @@ import html.parser
 import json
 import shutil
 import subprocess
-from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 import pytest
-from conftest import run
 
 from eval.figures import FIGURES
 
