@@ -76,7 +76,7 @@ def run_section(name, results_dir, quick=False, progress=None):
         elif name == "online":
             from .online_learning import plot_online, run_online
             section = run_online(dataset, config, batch_size=10 if quick else 20,
-                                 n_init=1 if quick else 2)
+                                 n_init=1 if quick else 2, held_out=10 if quick else 40)
             plot = plot_online
         elif name == "regressions":
             from .regressions import plot_regressions, run_regressions
@@ -129,10 +129,16 @@ def summary_lines(results):
             + f" (true K = {s['true_k']})."))
     if "online" in beyond:
         s = beyond["online"]
-        lines.append(("online", f"After all {s['rows'][-1]['n_seen']} demonstrations the online "
-                      f"learner's loss is {s['final_ratio']:.3f}× the batch learner's (target "
-                      f"≤ {s['target_ratio']}), in {s['rows'][-1]['online_state_bytes'] / 1e3:.0f}"
-                      f" kB against {s['rows'][-1]['batch_stats_bytes'] / 1e3:.0f} kB."))
+        last, held, solvers = s["rows"][-1], s["held_out"], s["solvers"].items()
+        lines.append(("online", f"After all {last['n_seen']} demonstrations the online loss over "
+                      f"them, as a multiple of the batch learner's (target ≤ {s['target_ratio']}"
+                      f"), is " + ", ".join(f"{solver} {v['final_ratio']:.3f}× "
+                                            f"({v['state_bytes'] / 1e3:.0f} kB of state)"
+                                            for solver, v in solvers)
+                      + f"; the batch statistics take {last['batch_stats_bytes'] / 1e3:.0f} kB. "
+                      f"On the last {held['n_held_out']} demonstrations, held out after streaming "
+                      f"the first {held['n_stream']}: " + ", ".join(
+                          f"{solver} {v['held_out_ratio']:.3f}×" for solver, v in solvers) + "."))
     if "regressions" in beyond:
         s = beyond["regressions"]
         parts = []

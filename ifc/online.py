@@ -1,21 +1,31 @@
 """Online dictionary learning: demonstrations arrive in batches (section 5; Mairal et al. 2010).
 
-The exact D-step of equation 5 needs only Σ_i (a_i a_iᵀ) ⊗ G_i and Σ_i a_i ⊗ h_i. An online
-learner keeps these two sums, of sizes (F·K)² and F·K, and adds each new batch's terms with
-the coefficients it infers for it, as online dictionary learning does: its memory does not
-grow with the number of demonstrations seen, and old demonstrations are never revisited.
+Two solvers keep a state whose size does not depend on the number of demonstrations seen,
+and never revisit an old demonstration:
+
+- ``"moments"`` keeps M = Σ_i β̂_i β̂_iᵀ (F×F), the second moment of each demonstration's
+  ridge flat estimate β̂_i = (G_i + εI)⁻¹ h_i, and takes D to span M's K leading
+  eigenvectors. On all the demonstrations this is the batch learner's flat initialization;
+  it has no coefficients to go stale, but it is biased: a ridge estimate shrinks the
+  features a demonstration does not excite.
+- ``"surrogate"`` keeps Σ_i (a_i a_iᵀ) ⊗ G_i and Σ_i a_i ⊗ h_i, of sizes (F·K)² and F·K,
+  the statistics of the exact D-step of equation 5, and adds each batch's terms with the
+  coefficients it infers for it, as online dictionary learning does. Coefficients inferred
+  with an early dictionary stay in the sums.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .dictionary import (_AStep, _check_n_components, _check_positive_int, _flat_subspace,
-                         _Packed, _solve_psd, _unit_atoms, infer_coefficients)
+from .dictionary import (_AStep, _check_choice, _check_n_components, _check_positive_int,
+                         _flat_subspace, _Packed, _solve_psd, _unit_atoms, infer_coefficients)
 from .features import RBFFeatures
 from .validation import as_demo_stats, check_is_fitted, check_nonneg
 
 __all__ = ["OnlineDictionaryLearner"]
+
+_STATE = {"surrogate": ("quadratic_", "linear_"), "moments": ("moments_", "gram_trace_")}
 
 
 class OnlineDictionaryLearner:
@@ -28,50 +38,111 @@ class OnlineDictionaryLearner:
         K, the number of primitive tasks.
     lam : float, default 1.0
         The policy gain λ of equation 1.
+    solver : {"surrogate", "moments"}, default "surrogate"
+        See the module docstring. ``"surrogate"`` is consistent: noise-free it recovers the
+        span, which ``"moments"`` does not. On the noisy benchmark ``"moments"`` comes closer
+        to the batch learner (``ifc-bench online``). ``"moments"`` learns an unconstrained
+        subspace, so it takes neither ``positive`` nor ``l1``.
     ridge, positive, l1 :
         The coefficients' penalties and constraint, as in ``DictionaryLearner``.
+    flat_ridge : float, default 1e-3
+        ``"moments"``: ε relative to the mean diagonal of the Gram matrices seen so far (the
+        batch learner's flat initialization uses the same 1e-3).
     inner_iter : int, default 10
-        Alternations between the new batch's A-step and the D-step per ``partial_fit``.
+        ``"surrogate"``: alternations between the new batch's A-step and the D-step per
+        ``partial_fit``.
     forget : float, default 2.0
-        Before a batch is added, the sums are scaled by (n_seen / (n_seen + n_batch))^forget
-        (Mairal et al.'s β_t): 0 keeps every past term at full weight; larger values let the
-        early demonstrations, coded with a poor dictionary, fade.
+        ``"surrogate"``: before a batch is added, the sums are scaled by
+        (n_seen / (n_seen + n_batch))^forget (Mairal et al.'s β_t): 0 keeps every past term
+        at full weight; larger values let the early demonstrations, coded with a poor
+        dictionary, fade.
     random_state : None, int or numpy.random.Generator
-        Used only when the first batch has fewer than K demonstrations (random atoms).
+        ``"surrogate"``: used only when the first batch has fewer than K demonstrations
+        (random atoms).
 
     Attributes
     ----------
     components_ : ndarray of shape (F, K)
+        Unit atoms. With ``"moments"``, each update takes the new subspace's projection of
+        the previous atoms, so that coefficients keep their meaning from batch to batch.
+    moments_ : ndarray of shape (F, F)
+        ``"moments"``: Σ_i β̂_i β̂_iᵀ over the demonstrations seen.
+    gram_trace_ : float
+        ``"moments"``: Σ_i tr G_i, for the relative ``flat_ridge``.
     quadratic_ : ndarray of shape (F·K, F·K)
-        The weighted Σ of (a_i a_iᵀ) ⊗ G_i over the demonstrations seen.
+        ``"surrogate"``: the weighted Σ of (a_i a_iᵀ) ⊗ G_i over the demonstrations seen.
     linear_ : ndarray of shape (F·K,)
-        The weighted Σ of a_i ⊗ h_i.
+        ``"surrogate"``: the weighted Σ of a_i ⊗ h_i.
     n_seen_ : int
         Demonstrations seen so far.
     """
 
-    def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, ridge=0.0,
-                 positive=False, l1=0.0, inner_iter=10, forget=2.0, random_state=None):
+    def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, solver="surrogate",
+                 ridge=0.0, positive=False, l1=0.0, flat_ridge=1e-3, inner_iter=10,
+                 forget=2.0, random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
+        self.solver = solver
         self.ridge = ridge
         self.positive = positive
         self.l1 = l1
+        self.flat_ridge = flat_ridge
         self.inner_iter = inner_iter
         self.forget = forget
         self.random_state = random_state
 
     def partial_fit(self, demonstrations):
         """Update D with a batch of demonstrations (Trajectory sequence or DemoStats)."""
+        solver = _check_choice(self.solver, "solver", tuple(_STATE))
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
-        forget = check_nonneg(self.forget, "forget")
-        inner_iter = _check_positive_int(self.inner_iter, "inner_iter")
+        if solver == "moments" and (self.positive or l1):
+            raise ValueError(f"solver: 'moments' learns an unconstrained subspace and takes "
+                             f"neither positive nor l1 (got positive={self.positive!r}, "
+                             f"l1={l1}); use solver='surrogate'")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         f = stats.n_features
         k = _check_n_components(self.n_components, f, f)
-        if not hasattr(self, "components_"):
+        if hasattr(self, "components_"):
+            if not hasattr(self, _STATE[solver][0]):
+                raise ValueError(f"solver: expected the solver of the earlier partial_fit "
+                                 f"calls (call fit to start over), got {solver!r}")
+            if self.components_.shape != (f, k):
+                raise ValueError(f"n_components: expected the fitted "
+                                 f"{self.components_.shape[1]} (call fit to start over), got {k}")
+        if solver == "moments":
+            self._moments_update(stats, k)
+        else:
+            self._surrogate_update(stats, k, ridge, l1)
+        self.n_seen_ += len(stats)
+        return self
+
+    def _moments_update(self, stats, k):
+        flat_ridge = check_nonneg(self.flat_ridge, "flat_ridge")
+        f = stats.n_features
+        if not hasattr(self, "moments_"):
+            self.moments_, self.gram_trace_, self.n_seen_ = np.zeros((f, f)), 0.0, 0
+        self.gram_trace_ += float(np.trace(stats.gram, axis1=1, axis2=2).sum())
+        n = self.n_seen_ + len(stats)
+        eps = max(flat_ridge * self.gram_trace_ / (n * f), 1e-300)
+        betas = np.linalg.solve(stats.gram + eps * np.eye(f), stats.moment[..., None])[..., 0]
+        self.moments_ += betas.T @ betas
+        basis = np.linalg.eigh(self.moments_)[1][:, ::-1][:, :k]           # (F, K)
+        previous = getattr(self, "components_", None)
+        if previous is not None:
+            projected = basis @ (basis.T @ previous)
+            # Keep the previous atoms' order and sign unless the subspace turned away.
+            singular = np.linalg.svd(basis.T @ previous, compute_uv=False)
+            if singular[-1] > 1e-6 * singular[0]:
+                basis = projected
+        self.components_ = _unit_atoms(basis)
+
+    def _surrogate_update(self, stats, k, ridge, l1):
+        forget = check_nonneg(self.forget, "forget")
+        inner_iter = _check_positive_int(self.inner_iter, "inner_iter")
+        f = stats.n_features
+        if not hasattr(self, "quadratic_"):
             if len(stats) >= k:
                 dictionary = _flat_subspace(stats, k)
             else:
@@ -94,12 +165,17 @@ class OnlineDictionaryLearner:
             dictionary = _solve_psd(system, linear + r).reshape(k, f).T
         self.quadratic_, self.linear_ = quadratic + q, linear + r
         self.components_ = dictionary
-        self.n_seen_ += len(stats)
-        return self
+
+    @property
+    def state_nbytes_(self):
+        """Bytes of the state carried between batches: the solver's sums and D."""
+        check_is_fitted(self, "components_")
+        names = _STATE[self.solver] + ("components_",)
+        return int(sum(np.asarray(getattr(self, name)).nbytes for name in names))
 
     def fit(self, demonstrations):
         """Forget what was learned, then learn from one batch."""
-        for name in ("components_", "quadratic_", "linear_", "n_seen_"):
+        for name in ("components_", "n_seen_") + sum(_STATE.values(), ()):
             if hasattr(self, name):
                 delattr(self, name)
         return self.partial_fit(demonstrations)

@@ -153,7 +153,9 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
         assert level["selected_k"] in [row["k"] for row in level["rows"]]
     online = beyond["online"]["rows"]
     assert online[-1]["n_seen"] == 40
-    assert len({row["online_state_bytes"] for row in online}) == 1       # constant memory
+    for solver in ("surrogate", "moments"):
+        assert len({row[f"{solver}_state_bytes"] for row in online}) == 1   # constant memory
+        assert beyond["online"]["solvers"][solver]["held_out_ratio"] > 0
     assert online[-1]["batch_stats_bytes"] > online[0]["batch_stats_bytes"]
     page = (out / "report.html").read_text()
     for figure in ("fig5_robustness.png", "fig6_identifiability.png", "fig7_model_selection.png",

@@ -211,24 +211,63 @@ def test_init_array_starts_from_given_atoms():
         DictionaryLearner(FEATURES, 2, lam=LAM, init=dictionary).fit(stats)
 
 
-def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss():
+@pytest.mark.parametrize("solver", ["moments", "surrogate"])
+def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss(solver):
     from ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(15)
     dictionary, _, stats = _tasks(rng, 200, 6, starts_per_task=4)
-    online = OnlineDictionaryLearner(FEATURES, 6, lam=LAM)
+    online = OnlineDictionaryLearner(FEATURES, 6, lam=LAM, solver=solver)
     sizes, losses = [], []
     for start in range(0, 200, 50):
         online.partial_fit(stats[np.arange(start, start + 50)])
-        sizes.append(online.quadratic_.nbytes + online.linear_.nbytes)
+        sizes.append(online.state_nbytes_)
         losses.append(dictionary_loss(stats, online.components_, online.transform(stats)))
     assert online.n_seen_ == 200 and len(set(sizes)) == 1
     # One pass never revisits a demonstration, so it is approximate: the loss over all the
-    # demonstrations falls as they arrive, to a small fraction of ‖Y‖², and the span comes
-    # within a few degrees (the batch learner, test_full_learner_recovers_the_span: 0.01°).
+    # demonstrations falls as they arrive.
     assert all(later < earlier for earlier, later in zip(losses, losses[1:]))
-    assert losses[-1] < 1e-4 * stats.yy.sum()
-    assert np.degrees(principal_angles(dictionary, online.components_)).max() < 10
+    if solver == "surrogate":
+        # Noise-free, to a small fraction of ‖Y‖², and the span comes within a few degrees
+        # (the batch learner, test_full_learner_recovers_the_span: 0.01°). The moments
+        # solver's ridge bias keeps it far from that here (its meaning is tested below).
+        assert losses[-1] < 1e-4 * stats.yy.sum()
+        assert np.degrees(principal_angles(dictionary, online.components_)).max() < 10
     assert online.fit(stats[np.arange(50)]).n_seen_ == 50
+
+
+def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
+    from ifc.dictionary import _flat_subspace
+    from ifc.online import OnlineDictionaryLearner
+    rng = np.random.default_rng(16)
+    _, _, stats = _tasks(rng, 60, 4, starts_per_task=3)
+    online = OnlineDictionaryLearner(FEATURES, 4, lam=LAM, solver="moments")
+    for start in range(0, 60, 7):                        # uneven batches, the last one short
+        online.partial_fit(stats[np.arange(start, min(start + 7, 60))])
+    assert online.n_seen_ == 60
+    batch = _flat_subspace(stats, 4)
+    # Same span (the ridge is relative to the Gram diagonal seen so far, so each batch's
+    # estimates differ slightly from the batch learner's); atoms of unit norm.
+    assert np.degrees(principal_angles(batch, online.components_)).max() < 1
+    assert np.allclose(np.linalg.norm(online.components_, axis=0), 1)
+
+
+def test_online_learner_rejects_what_it_cannot_do():
+    from ifc.online import OnlineDictionaryLearner
+    rng = np.random.default_rng(17)
+    _, _, stats = _tasks(rng, 20, 3, starts_per_task=2)
+    with pytest.raises(ValueError, match=r"solver: 'moments' learns an unconstrained subspace"):
+        OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="moments",
+                                positive=True).partial_fit(stats)
+    with pytest.raises(ValueError, match=r"solver: expected one of \['surrogate', 'moments'\]"):
+        OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="sgd").partial_fit(stats)
+    online = OnlineDictionaryLearner(FEATURES, 3, lam=LAM).partial_fit(stats)
+    online.solver = "moments"
+    with pytest.raises(ValueError, match=r"solver: expected the solver of the earlier"):
+        online.partial_fit(stats)
+    online.solver, online.n_components = "surrogate", 2
+    with pytest.raises(ValueError, match=r"n_components: expected the fitted 3"):
+        online.partial_fit(stats)
+    assert online.fit(stats).components_.shape == (FEATURES.n_features, 2)
 
 
 def test_incremental_learner_finds_the_unexplained_part_of_a_withheld_atom():
