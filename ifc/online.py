@@ -45,7 +45,7 @@ class OnlineDictionaryLearner:
         subspace, so it takes neither ``positive`` nor ``l1``.
     ridge, positive, l1 :
         The coefficients' penalties and constraint, as in ``DictionaryLearner``.
-    flat_ridge : float, default 1e-3
+    flat_ridge : float > 0, default 1e-3
         ``"moments"``: ε relative to the mean diagonal of the Gram matrices seen so far (the
         batch learner's flat initialization uses the same 1e-3).
     inner_iter : int, default 10
@@ -115,46 +115,50 @@ class OnlineDictionaryLearner:
             self._moments_update(stats, k)
         else:
             self._surrogate_update(stats, k, ridge, l1)
-        self.n_seen_ += len(stats)
         return self
 
     def _moments_update(self, stats, k):
-        flat_ridge = check_nonneg(self.flat_ridge, "flat_ridge")
+        flat_ridge = float(self.flat_ridge)
+        if not (np.isfinite(flat_ridge) and flat_ridge > 0):
+            raise ValueError(f"flat_ridge: expected a finite value > 0 (a single "
+                             f"demonstration's Gram matrix is often singular), got {flat_ridge}")
         f = stats.n_features
-        if not hasattr(self, "moments_"):
-            self.moments_, self.gram_trace_, self.n_seen_ = np.zeros((f, f)), 0.0, 0
-        self.gram_trace_ += float(np.trace(stats.gram, axis1=1, axis2=2).sum())
-        n = self.n_seen_ + len(stats)
-        eps = max(flat_ridge * self.gram_trace_ / (n * f), 1e-300)
+        fitted = hasattr(self, "moments_")
+        moments = self.moments_ if fitted else np.zeros((f, f))
+        gram_trace = (self.gram_trace_ if fitted else 0.0) + float(
+            np.trace(stats.gram, axis1=1, axis2=2).sum())
+        n = (self.n_seen_ if fitted else 0) + len(stats)
+        eps = max(flat_ridge * gram_trace / (n * f), 1e-300)
         betas = np.linalg.solve(stats.gram + eps * np.eye(f), stats.moment[..., None])[..., 0]
-        self.moments_ += betas.T @ betas
-        basis = np.linalg.eigh(self.moments_)[1][:, ::-1][:, :k]           # (F, K)
-        previous = getattr(self, "components_", None)
-        if previous is not None:
-            projected = basis @ (basis.T @ previous)
+        moments = moments + betas.T @ betas
+        basis = np.linalg.eigh(moments)[1][:, ::-1][:, :k]                   # (F, K)
+        if fitted:
+            overlap = basis.T @ self.components_
             # Keep the previous atoms' order and sign unless the subspace turned away.
-            singular = np.linalg.svd(basis.T @ previous, compute_uv=False)
+            singular = np.linalg.svd(overlap, compute_uv=False)
             if singular[-1] > 1e-6 * singular[0]:
-                basis = projected
+                basis = basis @ overlap
+        self.moments_, self.gram_trace_ = moments, gram_trace
         self.components_ = _unit_atoms(basis)
+        self.n_seen_ = n
 
     def _surrogate_update(self, stats, k, ridge, l1):
         forget = check_nonneg(self.forget, "forget")
         inner_iter = _check_positive_int(self.inner_iter, "inner_iter")
         f = stats.n_features
-        if not hasattr(self, "quadratic_"):
+        if hasattr(self, "quadratic_"):
+            dictionary, n_seen = self.components_, self.n_seen_
+            quadratic, linear = self.quadratic_, self.linear_
+        else:
             if len(stats) >= k:
                 dictionary = _flat_subspace(stats, k)
             else:
                 dictionary = np.random.default_rng(self.random_state).standard_normal((f, k))
-            self.components_ = _unit_atoms(dictionary)
-            self.quadratic_ = np.zeros((f * k, f * k))
-            self.linear_ = np.zeros(f * k)
-            self.n_seen_ = 0
-        decay = (self.n_seen_ / (self.n_seen_ + len(stats))) ** forget
-        quadratic, linear = decay * self.quadratic_, decay * self.linear_
+            dictionary, n_seen = _unit_atoms(dictionary), 0
+            quadratic, linear = np.zeros((f * k, f * k)), np.zeros(f * k)
+        decay = (n_seen / (n_seen + len(stats))) ** forget
+        quadratic, linear = decay * quadratic, decay * linear
         packed = _Packed(stats)
-        dictionary = self.components_
         for _ in range(inner_iter):
             a = _AStep(stats, dictionary, ridge, bool(self.positive), l1).coefficients
             q, r = packed.normal_equations(a)
@@ -165,13 +169,15 @@ class OnlineDictionaryLearner:
             dictionary = _solve_psd(system, linear + r).reshape(k, f).T
         self.quadratic_, self.linear_ = quadratic + q, linear + r
         self.components_ = dictionary
+        self.n_seen_ = n_seen + len(stats)
 
     @property
     def state_nbytes_(self):
         """Bytes of the state carried between batches: the solver's sums and D."""
         check_is_fitted(self, "components_")
-        names = _STATE[self.solver] + ("components_",)
-        return int(sum(np.asarray(getattr(self, name)).nbytes for name in names))
+        names = next(names for names in _STATE.values() if hasattr(self, names[0]))
+        return int(sum(np.asarray(getattr(self, name)).nbytes
+                       for name in names + ("components_",)))
 
     def fit(self, demonstrations):
         """Forget what was learned, then learn from one batch."""

@@ -260,6 +260,9 @@ def test_online_learner_rejects_what_it_cannot_do():
                                 positive=True).partial_fit(stats)
     with pytest.raises(ValueError, match=r"solver: expected one of \['surrogate', 'moments'\]"):
         OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="sgd").partial_fit(stats)
+    with pytest.raises(ValueError, match=r"flat_ridge: expected a finite value > 0"):
+        OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="moments",
+                                flat_ridge=0).partial_fit(stats)
     online = OnlineDictionaryLearner(FEATURES, 3, lam=LAM).partial_fit(stats)
     online.solver = "moments"
     with pytest.raises(ValueError, match=r"solver: expected the solver of the earlier"):
