@@ -76,7 +76,8 @@ def run_section(name, results_dir, quick=False, progress=None):
         elif name == "online":
             from .online_learning import plot_online, run_online
             section = run_online(dataset, config, batch_size=10 if quick else 20,
-                                 n_init=1 if quick else 2, held_out=10 if quick else 40)
+                                 n_init=1 if quick else 2, held_out=10 if quick else 40,
+                                 n_draws=2 if quick else 5)
             plot = plot_online
         elif name == "regressions":
             from .regressions import plot_regressions, run_regressions
@@ -129,16 +130,24 @@ def summary_lines(results):
             + f" (true K = {s['true_k']})."))
     if "online" in beyond:
         s = beyond["online"]
-        last, held, solvers = s["rows"][-1], s["held_out"], s["solvers"].items()
-        lines.append(("online", f"After all {last['n_seen']} demonstrations the online loss over "
-                      f"them, as a multiple of the batch learner's (target ≤ {s['target_ratio']}"
-                      f"), is " + ", ".join(f"{solver} {v['final_ratio']:.3f}× "
-                                            f"({v['state_bytes'] / 1e3:.0f} kB of state)"
-                                            for solver, v in solvers)
-                      + f"; the batch statistics take {last['batch_stats_bytes'] / 1e3:.0f} kB. "
-                      f"On the last {held['n_held_out']} demonstrations, held out after streaming "
-                      f"the first {held['n_stream']}: " + ", ".join(
-                          f"{solver} {v['held_out_ratio']:.3f}×" for solver, v in solvers) + "."))
+        last, held, default = s["draws"][0]["rows"][-1], s["held_out"], s["default_solver"]
+        solvers = sorted(s["solvers"].items(), key=lambda item: item[0] != default)
+        d = s["solvers"][default]
+        lo, hi = d["final_ratio_ci95"]
+        lines.append(("online", f"After all {last['n_seen']} demonstrations the default "
+                      f"{default} solver's loss over them is {d['final_ratio_mean']:.3f}× the "
+                      f"batch learner's (95% CI {lo:.3f}–{hi:.3f} over {s['n_draws']} noise "
+                      f"draws; target ≤ {s['target_ratio']} in every draw: "
+                      f"{'met' if d['within_target'] else 'not met'}), in "
+                      f"{d['state_bytes'] / 1e3:.0f} kB of state against "
+                      f"{last['batch_stats_bytes'] / 1e3:.0f} kB of batch statistics; "
+                      + ", ".join(f"{name} {v['final_ratio_mean']:.3f}× "
+                                  f"({v['state_bytes'] / 1e3:.0f} kB)"
+                                  for name, v in solvers[1:])
+                      + f". On the last {held['n_held_out']} demonstrations, held out after "
+                      f"streaming the first {held['n_stream']}: " + ", ".join(
+                          f"{name} {v['held_out_ratio_mean']:.3f}×" for name, v in solvers)
+                      + "."))
     if "regressions" in beyond:
         s = beyond["regressions"]
         parts = []

@@ -1,6 +1,6 @@
 """Online learning: the dictionary updated as demonstrations arrive, against the batch learner.
 
-Demonstrations arrive in batches. After each, both online solvers (``ifc.online``) and a
+Demonstrations arrive in batches. After each, the three online solvers (``ifc.online``) and a
 batch learner refitted on everything seen so far are scored by the loss of equation 5 over
 all demonstrations seen (coefficients re-inferred on each dictionary). The online learners'
 state has a fixed size; the batch learner keeps every demonstration's statistics.
@@ -17,12 +17,17 @@ from ifc import DictionaryLearner, dictionary_loss, infer_coefficients
 from ifc.online import OnlineDictionaryLearner
 
 from .experiments import _relative_ridge, _train_stats, response_of
+from .stats import summarize
 
 __all__ = ["run_online", "plot_online"]
 
 TARGET_RATIO = 1.05
-SOLVERS = ("surrogate", "moments")
-COLORS = {"surrogate": "C1", "moments": "C2"}
+NOISE_STREAM = 30
+"""The noise draws' index in ``_train_stats``: apart from the main experiments' levels."""
+SOLVERS = ("recursive", "surrogate", "moments")
+COLORS = {"recursive": "C3", "surrogate": "C1", "moments": "C2"}
+PARAMS = {"recursive": ("damping", "flat_ridge"), "surrogate": ("forget", "inner_iter"),
+          "moments": ("flat_ridge",)}
 
 
 def _loss(stats, dictionary, ridge):
@@ -52,61 +57,87 @@ def _stream(stats, features, k, ridge, seed, batch_size, n_init, score=None):
     return rows, online, batch
 
 
-def run_online(dataset, config, batch_size=20, noise=0.0005, n_init=2, held_out=40):
-    """Loss curves of the online solvers and the batch learner (a JSON-able dict)."""
-    stats = _train_stats(dataset, noise, 30, config.seed, response_of(dataset))
+def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
+    """One noise draw: the curves over the whole stream, and the held-out scores."""
+    stats = _train_stats(dataset, noise, NOISE_STREAM + index, config.seed, response_of(dataset))
     if not 0 < held_out < len(stats):
         raise ValueError(f"held_out: expected 0 < held_out < {len(stats)} demonstrations, "
                          f"got {held_out}")
     features, k = dataset.make_features(), config.n_components
     ridge = _relative_ridge(stats, config.coef_ridge)
     rows, online, _ = _stream(stats, features, k, ridge, config.seed, batch_size, n_init)
-    # Held out: stream the first N − held_out, score on the rest.
     n_stream = len(stats) - held_out
     _, online_part, batch_part = _stream(stats[np.arange(n_stream)], features, k, ridge,
                                          config.seed, batch_size, n_init)
     unseen = stats[np.arange(n_stream, len(stats))]
     batch_unseen = _loss(unseen, batch_part.components_, ridge)
+    held = {"batch_loss": batch_unseen}
+    for solver, model in online_part.items():
+        held[f"{solver}_loss"] = _loss(unseen, model.components_, ridge)
+        held[f"{solver}_ratio"] = held[f"{solver}_loss"] / batch_unseen
+    return {"noise_stream": NOISE_STREAM + index, "rows": rows, "held_out": held}, online
+
+
+def run_online(dataset, config, batch_size=20, noise=0.0005, n_init=2, held_out=40, n_draws=5):
+    """Loss curves of the online solvers and the batch learner over ``n_draws`` draws of the
+    observation noise (a JSON-able dict)."""
+    if isinstance(n_draws, bool) or not isinstance(n_draws, int) or n_draws < 1:
+        raise ValueError(f"n_draws: expected an int >= 1, got {n_draws!r}")
+    draws, online = [], None
+    for index in range(n_draws):
+        draw, models = _draw(dataset, config, noise, index, batch_size, n_init, held_out)
+        draws.append(draw)
+        online = online or models
     solvers = {}
     for solver, model in online.items():
-        unseen_loss = _loss(unseen, online_part[solver].components_, ridge)
+        final = [d["rows"][-1][f"{solver}_ratio"] for d in draws]
+        unseen = [d["held_out"][f"{solver}_ratio"] for d in draws]
         solvers[solver] = {
-            "final_ratio": rows[-1][f"{solver}_ratio"],
-            "within_target": rows[-1][f"{solver}_ratio"] <= TARGET_RATIO,
-            "held_out_loss": unseen_loss, "held_out_ratio": unseen_loss / batch_unseen,
+            "final_ratios": final,
+            **summarize(final, "final_ratio", seed=config.seed),
+            "within_target": bool(max(final) <= TARGET_RATIO),
+            "held_out_ratios": unseen,
+            **summarize(unseen, "held_out_ratio", seed=config.seed),
             "state_bytes": model.state_nbytes_,
-            "params": {name: getattr(model, name) for name in
-                       (("forget", "inner_iter") if solver == "surrogate" else ("flat_ridge",))}}
-    return {"noise": noise, "batch_size": batch_size, "n_init": n_init, "rows": rows,
-            "solvers": solvers, "target_ratio": TARGET_RATIO,
-            "held_out": {"n_stream": n_stream, "n_held_out": held_out,
-                         "batch_loss": batch_unseen}}
+            "params": {name: getattr(model, name) for name in PARAMS[solver]}}
+    n = draws[0]["rows"][-1]["n_seen"]
+    return {"noise": noise, "batch_size": batch_size, "n_init": n_init, "n_draws": n_draws,
+            "default_solver": OnlineDictionaryLearner(dataset.make_features()).solver,
+            "solvers": solvers, "target_ratio": TARGET_RATIO, "draws": draws,
+            "held_out": {"n_stream": n - held_out, "n_held_out": held_out}}
 
 
 def plot_online(section, path):
-    """Loss over the demonstrations seen, online against batch, and the memory each keeps."""
+    """Online / batch loss over the demonstrations seen (mean over the noise draws, band from
+    the lowest to the highest), and the memory each learner keeps."""
     import matplotlib.pyplot as plt
-    rows, solvers = section["rows"], section["solvers"]
+    draws, solvers = section["draws"], section["solvers"]
+    rows = draws[0]["rows"]
     n = [r["n_seen"] for r in rows]
-    label = {"surrogate": "online, surrogate (Mairal et al.)", "moments": "online, moments"}
+    label = {"recursive": "online, recursive Gauss–Newton (default)",
+             "surrogate": "online, surrogate (Mairal et al.)", "moments": "online, moments"}
     fig, (ax, mem) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
-    for marker, solver in zip("s^", SOLVERS):
-        ax.plot(n, [r[f"{solver}_ratio"] for r in rows], marker + "-", color=COLORS[solver],
-                label=f"{label[solver]}; held out ×{solvers[solver]['held_out_ratio']:.3f}")
+    for marker, solver in zip("Ds^", SOLVERS):
+        ratios = np.array([[r[f"{solver}_ratio"] for r in d["rows"]] for d in draws])
+        v = solvers[solver]
+        ax.plot(n, ratios.mean(0), marker + "-", color=COLORS[solver],
+                label=f"{label[solver]}: final ×{v['final_ratio_mean']:.3f}, held out "
+                      f"×{v['held_out_ratio_mean']:.3f}")
+        ax.fill_between(n, ratios.min(0), ratios.max(0), color=COLORS[solver], alpha=0.2)
     ax.axhline(1.0, color="k", lw=0.8, label="batch, refitted on all seen")
     ax.axhline(section["target_ratio"], color="k", ls="--", lw=0.8, label="target")
     ax.set_xlabel("demonstrations seen")
     ax.set_ylabel("online loss / batch loss (eq. 5, over those seen)")
-    ax.legend(fontsize=8)
+    ax.set_title(f"mean of {len(draws)} noise draws; band: lowest to highest")
+    ax.legend(fontsize=7)
     mem.plot(n, [r["batch_stats_bytes"] / 1e6 for r in rows], "o-", color="k",
              label="batch statistics")
-    for marker, solver in zip("s^", SOLVERS):
+    for marker, solver in zip("Ds^", SOLVERS):
         mem.plot(n, [r[f"{solver}_state_bytes"] / 1e6 for r in rows], marker + "-",
-                 color=COLORS[solver],
-                 label=f"{label[solver]} state")
+                 color=COLORS[solver], label=f"{label[solver]} state")
     mem.set_xlabel("demonstrations seen")
     mem.set_ylabel("memory (MB)")
-    mem.legend(fontsize=8)
+    mem.legend(fontsize=7)
     held = section["held_out"]
     fig.suptitle(f"Online learning (observation noise σ = {section['noise']:g}, batches of "
                  f"{section['batch_size']}; held out: {held['n_held_out']} demonstrations "

@@ -1,8 +1,17 @@
 """Online dictionary learning: demonstrations arrive in batches (section 5; Mairal et al. 2010).
 
-Two solvers keep a state whose size does not depend on the number of demonstrations seen,
+Three solvers keep a state whose size does not depend on the number of demonstrations seen,
 and never revisit an old demonstration:
 
+- ``"recursive"``: recursive Gauss–Newton on the loss with A eliminated, L(D, A*(D)), the
+  batch learner's ``"projected"`` objective (after Ljung's recursive prediction-error
+  methods). L depends on span(D) only, so D is written in a chart of the subspaces,
+  D(X) = D₀ + N₀X, with D₀ (F, K) the first batch's flat subspace and N₀ (F, F−K) an
+  orthonormal basis of its complement: X (F−K, K) has no gauge freedom left. Each batch
+  b, once its update has moved X to X_b, is remembered as its Gauss–Newton quadratic there,
+  L_b(X) ≈ L_b(X_b) − 2 r_bᵀ(x − x_b) + (x − x_b)ᵀ S_b (x − x_b), x = vec X, whose sums
+  ΣS_b and Σ(r_b + S_b x_b) are the state, ((F−K)K)² + (F−K)K numbers. A new batch moves
+  X by one Levenberg–Marquardt step on that sum plus its own exact L.
 - ``"moments"`` keeps M = Σ_i β̂_i β̂_iᵀ (F×F), the second moment of each demonstration's
   ridge flat estimate β̂_i = (G_i + εI)⁻¹ h_i, and takes D to span M's K leading
   eigenvectors. On all the demonstrations this is the batch learner's flat initialization;
@@ -19,13 +28,34 @@ from __future__ import annotations
 import numpy as np
 
 from .dictionary import (_AStep, _check_choice, _check_n_components, _check_positive_int,
-                         _flat_subspace, _Packed, _solve_psd, _unit_atoms, infer_coefficients)
+                         _damped_solve, _flat_subspace, _Packed, _projected_system, _solve_psd,
+                         _unit_atoms, infer_coefficients)
 from .features import RBFFeatures
 from .validation import as_demo_stats, check_is_fitted, check_nonneg
 
 __all__ = ["OnlineDictionaryLearner"]
 
-_STATE = {"surrogate": ("quadratic_", "linear_"), "moments": ("moments_", "gram_trace_")}
+_STATE = {"recursive": ("gn_matrix_", "gn_vector_", "chart_", "coordinates_"),
+          "moments": ("moments_", "gram_trace_"),
+          "surrogate": ("quadratic_", "linear_")}
+
+
+def _ridge_betas(stats, eps):
+    """Each demonstration's ridge flat estimate (G_i + εI)⁻¹ h_i: (N, F)."""
+    f = stats.n_features
+    return np.linalg.solve(stats.gram + eps * np.eye(f), stats.moment[..., None])[..., 0]
+
+
+def _leading_eigenvectors(matrix, k):
+    """The K leading eigenvectors of a symmetric matrix, as columns: (F, K)."""
+    return np.linalg.eigh(matrix)[1][:, ::-1][:, :k]
+
+
+def _check_positive(value, name, why=""):
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: expected a finite value > 0{why}, got {value}")
+    return value
 
 
 class OnlineDictionaryLearner:
@@ -38,16 +68,19 @@ class OnlineDictionaryLearner:
         K, the number of primitive tasks.
     lam : float, default 1.0
         The policy gain λ of equation 1.
-    solver : {"surrogate", "moments"}, default "surrogate"
-        See the module docstring. ``"surrogate"`` is consistent: noise-free it recovers the
-        span, which ``"moments"`` does not. On the noisy benchmark ``"moments"`` comes closer
-        to the batch learner (``ifc-bench online``). ``"moments"`` learns an unconstrained
-        subspace, so it takes neither ``positive`` nor ``l1``.
+    solver : {"recursive", "moments", "surrogate"}, default "recursive"
+        See the module docstring. ``"recursive"`` and ``"moments"`` learn a subspace, so they
+        take neither ``positive`` nor ``l1``; ``"surrogate"`` takes both.
     ridge, positive, l1 :
         The coefficients' penalties and constraint, as in ``DictionaryLearner``.
     flat_ridge : float > 0, default 1e-3
-        ``"moments"``: ε relative to the mean diagonal of the Gram matrices seen so far (the
-        batch learner's flat initialization uses the same 1e-3).
+        ``"moments"``, and ``"recursive"``'s first chart: ε relative to the mean diagonal of
+        the Gram matrices seen so far (the batch learner's flat initialization uses 1e-3).
+    damping : float > 0, default 0.1
+        ``"recursive"``: the Levenberg–Marquardt damping each batch's step starts from,
+        relative to the mean diagonal of the system (raised fivefold until the step lowers
+        the objective). 0.1 was chosen on two streams of 1,000 demonstrations recorded with
+        seeds 0 and 7, not on the benchmark's own demonstrations.
     inner_iter : int, default 10
         ``"surrogate"``: alternations between the new batch's A-step and the D-step per
         ``partial_fit``.
@@ -63,8 +96,17 @@ class OnlineDictionaryLearner:
     Attributes
     ----------
     components_ : ndarray of shape (F, K)
-        Unit atoms. With ``"moments"``, each update takes the new subspace's projection of
-        the previous atoms, so that coefficients keep their meaning from batch to batch.
+        Unit atoms: with ``"recursive"``, the columns of D(X) scaled; with ``"moments"``, the
+        new subspace's projection of the previous atoms, so that coefficients keep their
+        meaning from batch to batch.
+    chart_ : ndarray of shape (F, F)
+        ``"recursive"``: [D₀ N₀], an orthonormal basis whose first K columns span D₀.
+    coordinates_ : ndarray of shape (F−K, K)
+        ``"recursive"``: X, with D = D₀ + N₀X.
+    gn_matrix_ : ndarray of shape ((F−K)·K, (F−K)·K)
+        ``"recursive"``: Σ_b S_b, the batches' Gauss–Newton matrices in the chart.
+    gn_vector_ : ndarray of shape ((F−K)·K,)
+        ``"recursive"``: Σ_b (r_b + S_b x_b).
     moments_ : ndarray of shape (F, F)
         ``"moments"``: Σ_i β̂_i β̂_iᵀ over the demonstrations seen.
     gram_trace_ : float
@@ -77,9 +119,9 @@ class OnlineDictionaryLearner:
         Demonstrations seen so far.
     """
 
-    def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, solver="surrogate",
-                 ridge=0.0, positive=False, l1=0.0, flat_ridge=1e-3, inner_iter=10,
-                 forget=2.0, random_state=None):
+    def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, solver="recursive",
+                 ridge=0.0, positive=False, l1=0.0, flat_ridge=1e-3, damping=0.1,
+                 inner_iter=10, forget=2.0, random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
@@ -88,6 +130,7 @@ class OnlineDictionaryLearner:
         self.positive = positive
         self.l1 = l1
         self.flat_ridge = flat_ridge
+        self.damping = damping
         self.inner_iter = inner_iter
         self.forget = forget
         self.random_state = random_state
@@ -97,10 +140,10 @@ class OnlineDictionaryLearner:
         solver = _check_choice(self.solver, "solver", tuple(_STATE))
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
-        if solver == "moments" and (self.positive or l1):
-            raise ValueError(f"solver: 'moments' learns an unconstrained subspace and takes "
-                             f"neither positive nor l1 (got positive={self.positive!r}, "
-                             f"l1={l1}); use solver='surrogate'")
+        if solver != "surrogate" and (self.positive or l1):
+            raise ValueError(f"solver: {solver!r} learns a subspace and takes neither positive "
+                             f"nor l1 (got positive={self.positive!r}, l1={l1}); use "
+                             f"solver='surrogate'")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         f = stats.n_features
         k = _check_n_components(self.n_components, f, f)
@@ -111,17 +154,67 @@ class OnlineDictionaryLearner:
             if self.components_.shape != (f, k):
                 raise ValueError(f"n_components: expected the fitted "
                                  f"{self.components_.shape[1]} (call fit to start over), got {k}")
-        if solver == "moments":
+        if solver == "recursive":
+            self._recursive_update(stats, k, ridge)
+        elif solver == "moments":
             self._moments_update(stats, k)
         else:
             self._surrogate_update(stats, k, ridge, l1)
         return self
 
+    def _flat_ridge(self):
+        return _check_positive(self.flat_ridge, "flat_ridge", " (a single demonstration's "
+                               "Gram matrix is often singular)")
+
+    def _recursive_update(self, stats, k, ridge):
+        damping = _check_positive(self.damping, "damping")
+        f = stats.n_features
+        if hasattr(self, "chart_"):
+            chart, x = self.chart_, self.coordinates_
+            past_s, past_c = self.gn_matrix_, self.gn_vector_
+        else:
+            flat_ridge = self._flat_ridge()
+            eps = max(flat_ridge * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / f,
+                      1e-300)
+            betas = _ridge_betas(stats, eps)
+            chart = np.linalg.qr(_leading_eigenvectors(betas.T @ betas, k), mode="complete")[0]
+            m = (f - k) * k
+            x, past_s, past_c = np.zeros((f - k, k)), np.zeros((m, m)), np.zeros(m)
+        base, complement = chart[:, :k], chart[:, k:]
+        packed = _Packed(stats)
+
+        def in_chart(a_step):
+            # vec D = vec D₀ + (I_K ⊗ N₀) vec X: S and r seen from X.
+            s, r = _projected_system(packed, stats, a_step)
+            s = np.einsum("ip,aibj,jq->apbq", complement, s.reshape(k, f, k, f), complement)
+            return s.reshape(len(past_c), -1), (r.reshape(k, f) @ complement).reshape(-1)
+
+        def objective(a_step, x):
+            v = x.T.reshape(-1)
+            return a_step.objective + v @ past_s @ v - 2 * past_c @ v
+
+        a_step = _AStep(stats, base + complement @ x, ridge)
+        if past_c.size:
+            s, r = in_chart(a_step)
+            v = x.T.reshape(-1)
+            system, rhs = past_s + s, r + past_c - past_s @ v
+            current, mu = objective(a_step, x), damping
+            while mu <= 1e6:
+                trial_x = x + _damped_solve(system, rhs, mu).reshape(k, f - k).T
+                trial = _AStep(stats, base + complement @ trial_x, ridge)
+                if objective(trial, trial_x) <= current:
+                    x, a_step = trial_x, trial
+                    break
+                mu *= 5.0
+            s, r = in_chart(a_step)                          # the batch's quadratic at X_b
+            past_s, past_c = past_s + s, past_c + r + s @ x.T.reshape(-1)
+        self.chart_, self.coordinates_ = chart, x
+        self.gn_matrix_, self.gn_vector_ = past_s, past_c
+        self.components_ = _unit_atoms(base + complement @ x)
+        self.n_seen_ = getattr(self, "n_seen_", 0) + len(stats)
+
     def _moments_update(self, stats, k):
-        flat_ridge = float(self.flat_ridge)
-        if not (np.isfinite(flat_ridge) and flat_ridge > 0):
-            raise ValueError(f"flat_ridge: expected a finite value > 0 (a single "
-                             f"demonstration's Gram matrix is often singular), got {flat_ridge}")
+        flat_ridge = self._flat_ridge()
         f = stats.n_features
         fitted = hasattr(self, "moments_")
         moments = self.moments_ if fitted else np.zeros((f, f))
@@ -129,9 +222,9 @@ class OnlineDictionaryLearner:
             np.trace(stats.gram, axis1=1, axis2=2).sum())
         n = (self.n_seen_ if fitted else 0) + len(stats)
         eps = max(flat_ridge * gram_trace / (n * f), 1e-300)
-        betas = np.linalg.solve(stats.gram + eps * np.eye(f), stats.moment[..., None])[..., 0]
+        betas = _ridge_betas(stats, eps)
         moments = moments + betas.T @ betas
-        basis = np.linalg.eigh(moments)[1][:, ::-1][:, :k]                   # (F, K)
+        basis = _leading_eigenvectors(moments, k)
         if fitted:
             overlap = basis.T @ self.components_
             # Keep the previous atoms' order and sign unless the subspace turned away.

@@ -151,11 +151,14 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
             assert len(variant["cosine"]) == 6 and 0 <= variant["min_cosine"] <= 1
     for level in beyond["model_selection"]["levels"]:
         assert level["selected_k"] in [row["k"] for row in level["rows"]]
-    online = beyond["online"]["rows"]
+    assert len(beyond["online"]["draws"]) == beyond["online"]["n_draws"] == 2
+    online = beyond["online"]["draws"][0]["rows"]
     assert online[-1]["n_seen"] == 40
-    for solver in ("surrogate", "moments"):
+    for solver in ("recursive", "surrogate", "moments"):
         assert len({row[f"{solver}_state_bytes"] for row in online}) == 1   # constant memory
-        assert beyond["online"]["solvers"][solver]["held_out_ratio"] > 0
+        summary = beyond["online"]["solvers"][solver]
+        lo, hi = summary["final_ratio_ci95"]
+        assert lo <= summary["final_ratio_mean"] <= hi and len(summary["final_ratios"]) == 2
     assert online[-1]["batch_stats_bytes"] > online[0]["batch_stats_bytes"]
     page = (out / "report.html").read_text()
     for figure in ("fig5_robustness.png", "fig6_identifiability.png", "fig7_model_selection.png",

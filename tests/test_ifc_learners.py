@@ -12,13 +12,16 @@ LAM, DT = 0.05, 0.02
 FEATURES = RBFFeatures()
 
 
-def _tasks(rng, n, k, starts_per_task=1, n_steps=100):
-    """Dense random mixtures of a random dictionary, each task shown from several starts."""
+def _tasks(rng, n, k, starts_per_task=1, n_steps=100, noise=0.0):
+    """Dense random mixtures of a random dictionary, each task shown from several starts,
+    optionally observed with Gaussian noise of standard deviation ``noise`` on positions."""
     dictionary = rng.standard_normal((25, k))
     coefficients = rng.uniform(-1, 1, (n, k))
     betas = np.repeat(coefficients @ dictionary.T, starts_per_task, axis=0)
     positions, mask = first_order_rollout(FEATURES, betas, rng.uniform(0, 1, (len(betas), 2)),
                                           n_steps, dt=DT, lam=LAM)
+    if noise:
+        positions = positions + noise * rng.standard_normal(positions.shape)
     per_start = demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
     r = starts_per_task
     stats = DemoStats(per_start.gram.reshape(n, r, 25, 25).sum(1),
@@ -211,7 +214,7 @@ def test_init_array_starts_from_given_atoms():
         DictionaryLearner(FEATURES, 2, lam=LAM, init=dictionary).fit(stats)
 
 
-@pytest.mark.parametrize("solver", ["moments", "surrogate"])
+@pytest.mark.parametrize("solver", ["recursive", "moments", "surrogate"])
 def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss(solver):
     from ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(15)
@@ -228,11 +231,32 @@ def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss(solv
     assert all(later < earlier for earlier, later in zip(losses, losses[1:]))
     if solver == "surrogate":
         # Noise-free, to a small fraction of ‖Y‖², and the span comes within a few degrees
-        # (the batch learner, test_full_learner_recovers_the_span: 0.01°). The moments
-        # solver's ridge bias keeps it far from that here (its meaning is tested below).
+        # (the batch learner, test_full_learner_recovers_the_span: 0.01°). Here, where each
+        # task is seen from four starts, the others stay far from that: the moments solver
+        # is biased (its meaning is tested below), and the recursive one takes one damped
+        # step per batch (its strength, noisy single-start demonstrations, is tested below).
         assert losses[-1] < 1e-4 * stats.yy.sum()
         assert np.degrees(principal_angles(dictionary, online.components_)).max() < 10
     assert online.fit(stats[np.arange(50)]).n_seen_ == 50
+
+
+def test_online_recursive_solver_tracks_the_batch_learner_on_noisy_single_starts():
+    from ifc.online import OnlineDictionaryLearner
+    rng = np.random.default_rng(18)
+    _, _, stats = _tasks(rng, 240, 6, noise=5e-4)
+    stats = stats[np.flatnonzero(stats.n_samples >= 12)[:200]]     # drop masses that stuck
+    assert len(stats) == 200
+    batch = DictionaryLearner(FEATURES, 6, lam=LAM).fit(stats)
+    ratio = {}
+    for solver in ("recursive", "surrogate"):
+        online = OnlineDictionaryLearner(FEATURES, 6, lam=LAM, solver=solver)
+        for start in range(0, 200, 20):
+            online.partial_fit(stats[np.arange(start, start + 20)])
+        ratio[solver] = dictionary_loss(stats, online.components_,
+                                        online.transform(stats)) / batch.loss_
+    # One demonstration per task and noise: the surrogate's stale coefficients cost it.
+    assert ratio["recursive"] < 1.1
+    assert ratio["recursive"] < ratio["surrogate"]
 
 
 def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
@@ -255,15 +279,19 @@ def test_online_learner_rejects_what_it_cannot_do():
     from ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(17)
     _, _, stats = _tasks(rng, 20, 3, starts_per_task=2)
-    with pytest.raises(ValueError, match=r"solver: 'moments' learns an unconstrained subspace"):
-        OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="moments",
-                                positive=True).partial_fit(stats)
-    with pytest.raises(ValueError, match=r"solver: expected one of \['surrogate', 'moments'\]"):
+    for solver in ("recursive", "moments"):
+        with pytest.raises(ValueError, match=rf"solver: '{solver}' learns a subspace"):
+            OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver=solver,
+                                    positive=True).partial_fit(stats)
+    with pytest.raises(ValueError, match=r"damping: expected a finite value > 0"):
+        OnlineDictionaryLearner(FEATURES, 3, lam=LAM, damping=-1).partial_fit(stats)
+    with pytest.raises(ValueError, match=r"solver: expected one of \['recursive', 'moments', "
+                                         r"'surrogate'\]"):
         OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="sgd").partial_fit(stats)
     with pytest.raises(ValueError, match=r"flat_ridge: expected a finite value > 0"):
         OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="moments",
                                 flat_ridge=0).partial_fit(stats)
-    online = OnlineDictionaryLearner(FEATURES, 3, lam=LAM).partial_fit(stats)
+    online = OnlineDictionaryLearner(FEATURES, 3, lam=LAM, solver="surrogate").partial_fit(stats)
     online.solver = "moments"
     with pytest.raises(ValueError, match=r"solver: expected the solver of the earlier"):
         online.partial_fit(stats)
