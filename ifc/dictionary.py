@@ -283,10 +283,20 @@ def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False, 
     return _a_step(stats, dictionary, ridge, positive, l1)[0]
 
 
+def _with_roughness(stats: DemoStats, features: RBFFeatures, penalty):
+    """Statistics whose losses carry penalty·βᵀRβ (R = ``features.roughness()``): G_i + penalty·R."""
+    if not penalty:
+        return stats
+    return DemoStats(stats.gram + penalty * features.roughness(), stats.moment, stats.yy,
+                     stats.n_samples)
+
+
 def _infer_coefficients(estimator, demonstrations):
     """Equation 6 on a fitted estimator's dictionary for new demonstrations → (M, K)."""
     check_is_fitted(estimator, "components_")
     stats = as_demo_stats(demonstrations, estimator.features, estimator.lam)
+    stats = _with_roughness(stats, estimator.features,
+                            getattr(estimator, "roughness_penalty_", 0.0))
     return infer_coefficients(stats, estimator.components_, estimator.ridge,
                               getattr(estimator, "positive", False), getattr(estimator, "l1", 0.0))
 
@@ -462,6 +472,12 @@ class DictionaryLearner:
         L1 penalty l1·‖a_i‖₁ on the coefficients (sparse coding; with ``positive``, the
         non-negative sparse learner). The atoms are kept at unit norm, so it is not
         undone by scaling.
+    roughness : float, default 0.0
+        A smoothness prior on every task's cost: the penalty ρ·Σ_i β_iᵀRβ_i, β_i = D a_i,
+        with R the features' thin-plate roughness (``RBFFeatures.roughness``) and ρ this
+        value times the Gram matrices' mean diagonal. It is G_i → G_i + ρR in equation 5,
+        and it also applies in ``transform``. Under noise it fills the directions the
+        demonstrations barely excite with smooth costs instead of noise.
     max_iter : int, default 500
         Alternations at most.
     tol : float, default 1e-6
@@ -478,17 +494,20 @@ class DictionaryLearner:
     coefficients_ : ndarray of shape (N, K)
         The training demonstrations' coefficients A.
     loss_history_ : list of float
-        The objective, L(D, A) plus the coefficients' penalties, after the first A-step and
-        after each alternation, of the kept run (the lowest final objective).
+        The objective, L(D, A) plus the coefficients' penalties and the roughness penalty,
+        after the first A-step and after each alternation, of the kept run (the lowest final
+        objective).
     loss_ : float
         L(D, A) (equation 5, no penalty) at the end of the kept run.
     n_iter_ : int
         Alternations of the kept run.
+    roughness_penalty_ : float
+        ρ, the absolute roughness weight (0 without the prior).
     """
 
     def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, init="flat",
                  d_step="projected", gradient_steps=50, ridge=0.0, positive=False, l1=0.0,
-                 max_iter=500, tol=1e-6, n_init=1, random_state=None):
+                 roughness=0.0, max_iter=500, tol=1e-6, n_init=1, random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
@@ -498,6 +517,7 @@ class DictionaryLearner:
         self.ridge = ridge
         self.positive = positive
         self.l1 = l1
+        self.roughness = roughness
         self.max_iter = max_iter
         self.tol = tol
         self.n_init = n_init
@@ -513,6 +533,7 @@ class DictionaryLearner:
         n_init = _check_positive_int(self.n_init, "n_init")
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
+        roughness = check_nonneg(self.roughness, "roughness")
         tol = check_nonneg(self.tol, "tol")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         n, f = len(stats), stats.n_features
@@ -530,6 +551,8 @@ class DictionaryLearner:
             raise ValueError(f"demonstrations: demonstration {short[0]} has "
                              f"{stats.n_samples[short[0]]} usable samples for {k} "
                              f"coefficients; drop it or set ridge > 0")
+        penalty = roughness * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / f
+        penalized = _with_roughness(stats, self.features, penalty)
         rng = np.random.default_rng(self.random_state)
         best = None
         for run in range(n_init):
@@ -538,13 +561,16 @@ class DictionaryLearner:
             elif isinstance(self.init, str):
                 init = self.init
             result = _dictionary_learning(
-                stats, k, init=init, a_ridge=ridge, positive=bool(self.positive), l1=l1,
+                penalized, k, init=init, a_ridge=ridge, positive=bool(self.positive), l1=l1,
                 d_step=self.d_step, gradient_steps=gradient_steps, max_iter=max_iter,
                 tol=tol, rng=rng)
             if best is None or result[2][-1] < best[2][-1]:
                 best = result
         (self.components_, self.coefficients_, self.loss_history_, self.n_iter_,
          self.loss_) = best
+        if penalty:
+            self.loss_ = dictionary_loss(stats, self.components_, self.coefficients_)
+        self.roughness_penalty_ = penalty
         return self
 
     def transform(self, demonstrations):

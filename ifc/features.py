@@ -64,6 +64,31 @@ class RBFFeatures:
         return (f"RBFFeatures(grid={self.grid}, sigma={self.sigma}, "
                 f"low={tuple(self.low)}, high={tuple(self.high)})")
 
+    def roughness(self):
+        """The grid's thin-plate roughness R, shape (F, F).
+
+        βᵀRβ sums, over the grid, the squared second differences of the weights β along each
+        axis and twice their squared mixed differences, in grid steps (a discrete
+        ∫ f_xx² + 2 f_xy² + f_yy²). Its null space holds the affine functions of the centres.
+        """
+        eye = [np.eye(g) for g in self.grid]
+        second = [np.diff(np.eye(g), 2, axis=0) for g in self.grid]    # (g − 2, g)
+        first = [np.diff(np.eye(g), 1, axis=0) for g in self.grid]     # (g − 1, g)
+
+        def along(ops):
+            out = np.ones((1, 1))
+            for op in ops:
+                out = np.kron(out, op)
+            return out
+
+        terms = []
+        for a in range(len(self.grid)):
+            terms.append(along([second[i] if i == a else eye[i] for i in range(len(eye))]))
+            for b in range(a + 1, len(self.grid)):
+                terms.append(np.sqrt(2) * along(
+                    [first[i] if i in (a, b) else eye[i] for i in range(len(eye))]))
+        return sum(t.T @ t for t in terms)
+
     def _check(self, q):
         q = np.asarray(q, dtype=float)
         if q.ndim < 1 or q.shape[-1] != self.n_states:

@@ -17,6 +17,21 @@ def test_default_grid_is_the_papers():
     assert np.isclose(features.phi(features.centers[7])[7], 1 / (2 * np.pi * features.sigma))
 
 
+@pytest.mark.parametrize("grid", [(5, 5), (7,), (3, 4, 5)])
+def test_roughness_vanishes_on_affine_costs_only(grid):
+    s = len(grid)
+    features = RBFFeatures(grid=grid, low=(0.0,) * s, high=(1.0,) * s)
+    r = features.roughness()
+    f = features.n_features
+    assert r.shape == (f, f) and np.allclose(r, r.T)
+    affine = np.column_stack([np.ones(f), features.centers])           # 1 + S directions
+    assert np.allclose(r @ affine, 0, atol=1e-12)
+    # Exactly those: the null space has dimension 1 + S, and curvature costs.
+    assert np.sum(np.linalg.eigvalsh(r) > 1e-9) == f - 1 - s
+    bowl = (features.centers ** 2).sum(axis=1)
+    assert bowl @ r @ bowl > 0
+
+
 @pytest.mark.parametrize("batch", [(), (4,), (3, 5)])
 def test_shapes(batch):
     features = RBFFeatures(grid=(3, 4), sigma=0.3)

@@ -205,6 +205,41 @@ def test_l1_makes_coefficients_sparse_and_is_a_penalty_not_a_clip():
     assert np.allclose(grad[~zero], l1 * np.sign(a[~zero]), rtol=1e-5, atol=1e-8 * l1)
 
 
+def test_roughness_prior_recovers_smooth_atoms_under_noise():
+    # Six smooth costs (bumps, a slope, a valley), sparse positive mixtures, noisy positions.
+    c = FEATURES.centers
+
+    def bump(x, y, width):
+        return np.exp(-((c[:, 0] - x) ** 2 + (c[:, 1] - y) ** 2) / (2 * width ** 2))
+
+    dictionary = 3 * np.column_stack([-bump(.2, .2, .3), -bump(.8, .8, .3), -bump(.2, .8, .3),
+                                      bump(.5, .5, .2), -c[:, 0], (c[:, 0] - c[:, 1]) ** 2])
+    rng = np.random.default_rng(21)
+    a = rng.uniform(0, 1, (150, 6)) * (rng.uniform(size=(150, 6)) < 0.5)
+    positions, mask = first_order_rollout(FEATURES, a @ dictionary.T, rng.uniform(0, 1, (150, 2)),
+                                          100, dt=DT, lam=LAM)
+    positions = positions + 5e-4 * rng.standard_normal(positions.shape)
+    stats = demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
+    stats = stats[np.flatnonzero(stats.n_samples >= 12)]
+    plain = DictionaryLearner(FEATURES, 6, lam=LAM, ridge=1e-9).fit(stats)
+    smooth = DictionaryLearner(FEATURES, 6, lam=LAM, ridge=1e-9, roughness=1e-3).fit(stats)
+    assert plain.roughness_penalty_ == 0 and smooth.roughness_penalty_ > 0
+    # The noise spreads the plain span over directions the demonstrations barely excite; the
+    # prior fills them with smooth costs (measured: median angle 51° against 7°).
+    plain_angles = np.degrees(principal_angles(dictionary, plain.components_))
+    smooth_angles = np.degrees(principal_angles(dictionary, smooth.components_))
+    assert np.median(smooth_angles) < 0.5 * np.median(plain_angles)
+    # loss_ is equation 5 without the penalty; transform infers with it.
+    assert np.isclose(smooth.loss_, dictionary_loss(stats, smooth.components_,
+                                                    smooth.coefficients_))
+    penalized = DemoStats(stats.gram + smooth.roughness_penalty_ * FEATURES.roughness(),
+                          stats.moment, stats.yy, stats.n_samples)
+    assert np.allclose(smooth.transform(stats[np.arange(5)]),
+                       infer_coefficients(penalized[np.arange(5)], smooth.components_, 1e-9))
+    with pytest.raises(ValueError, match=r"roughness: expected a finite value >= 0"):
+        DictionaryLearner(FEATURES, 6, lam=LAM, roughness=-1).fit(stats)
+
+
 def test_init_array_starts_from_given_atoms():
     rng = np.random.default_rng(14)
     dictionary, _, stats = _tasks(rng, 100, 3, starts_per_task=3)
