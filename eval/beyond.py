@@ -121,8 +121,13 @@ def summary_lines(results):
             parts.append(f"σ = {level['noise']:g}: " + ", ".join(
                 f"{name.replace('_', ' ')} min cosine {v['min_cosine']:.2f}"
                 for name, v in level["variants"].items()))
+        truth = "; ".join(
+            f"σ = {level['noise']:g}: {level['from_truth']['min_cosine']:.2f}, objective "
+            f"{'below' if level['from_truth']['truth_basin_lower'] else 'not below'} the blind "
+            f"run's" for level in beyond["identifiability"]["levels"] if "from_truth" in level)
         lines.append(("identifiability", "Worst matched atom (target ≥ 0.95 for every atom): "
-                      + "; ".join(parts) + "."))
+                      + "; ".join(parts) + ". The non-negative sparse learner started from the "
+                      "demonstrator's atoms: " + truth + "."))
     if "model_selection" in beyond:
         s = beyond["model_selection"]
         lines.append(("model_selection", "The one-SE rule on held-out loss selects " + ", ".join(

@@ -1,12 +1,19 @@
 """Does constraining the coefficients make the learned atoms the demonstrator's? (section 5)
 
-Four full learners on the same demonstrations: unconstrained; non-negative; non-negative
-sparse (an L1 penalty); and the sparsest rotation of the unconstrained solution
+Five full learners on the same demonstrations: unconstrained; non-negative; non-negative
+sparse (an L1 penalty); the sparsest rotation of the unconstrained solution
 (``ifc.rotation``, an L1 criterion solved exactly by linear programs) refined by the
-non-negative learner. The penalized ones start inside the unconstrained solution's span (its
-atoms flipped so that most coefficients are positive) and from random atoms; the lowest
-objective is kept. Atoms are compared after order- and scale-invariant matching (cosine per
-atom) and by the principal angles between the spans.
+non-negative learner; and unconstrained with the roughness prior, its weight chosen by
+held-out loss (``model_selection.select_roughness``). The penalized ones start inside the
+unconstrained solution's span (its atoms flipped so that most coefficients are positive) and
+from random atoms; the lowest objective is kept. Atoms are compared after order- and
+scale-invariant matching (cosine per atom) and by the principal angles between the spans.
+
+Two diagnostics say why a learner falls short. The span ceiling is, per true atom, the
+cosine to its projection on the learned span: what the best change of basis could reach.
+And the non-negative sparse learner is also started from the demonstrator's own atoms: if it
+stays near them at a lower objective than it reaches blind, the constraints do single out
+the demonstrator's atoms and the blind runs fail at the search, not at identifiability.
 """
 
 from __future__ import annotations
@@ -17,13 +24,23 @@ from ifc import DictionaryLearner, match_atoms, principal_angles
 from ifc.rotation import sparsest_rotation
 
 from .experiments import _relative_ridge, _train_stats, response_of
+from .model_selection import select_roughness
 
 __all__ = ["VARIANTS", "run_identifiability", "plot_identifiability"]
 
 VARIANTS = {"unconstrained": {}, "non_negative": {"positive": True},
             "non_negative_sparse": {"positive": True, "l1": 1e-3},
-            "sparsest_rotation": {"positive": True}}
-"""Learner keyword arguments; ``l1`` is relative to the Gram matrices' mean diagonal."""
+            "sparsest_rotation": {"positive": True}, "unconstrained_smooth": {}}
+"""Learner keyword arguments; ``l1`` is relative to the Gram matrices' mean diagonal. The
+roughness weight of ``unconstrained_smooth`` is chosen per noise level."""
+
+
+def span_ceiling(true, learned):
+    """Per true atom, |cosine| to its orthogonal projection on span(learned): (K,)."""
+    basis = np.linalg.qr(np.asarray(learned, dtype=float))[0]
+    true = np.asarray(true, dtype=float)
+    projected = basis @ (basis.T @ true)
+    return np.linalg.norm(projected, axis=0) / np.linalg.norm(true, axis=0)
 
 TARGET_COSINE = 0.95
 
@@ -46,7 +63,9 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
         stats = _train_stats(dataset, noise, 10 + index, config.seed, response_of(dataset))
         ridge = _relative_ridge(stats, config.coef_ridge)
         scale = _relative_ridge(stats, 1.0)
-        level = {"noise": noise, "variants": {}}
+        roughness, roughness_rows = select_roughness(dataset, config, noise)
+        level = {"noise": noise, "variants": {}, "roughness": roughness,
+                 "roughness_selection": roughness_rows}
         free = None
         for name, kwargs in VARIANTS.items():
             if free is None:
@@ -56,6 +75,9 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
                 rotated, _, _ = sparsest_rotation(free.components_, free.coefficients_, stats,
                                                   random_state=config.seed)
                 model = _fit(stats, features, k, ridge, scale, kwargs, rotated, 1, config.seed)
+            elif name == "unconstrained_smooth":
+                model = _fit(stats, features, k, ridge, scale, {"roughness": roughness}, "flat",
+                             n_init, config.seed)
             else:
                 signs = np.where(free.coefficients_.sum(axis=0) < 0, -1.0, 1.0)
                 inside = _fit(stats, features, k, ridge, scale, kwargs,
@@ -63,31 +85,50 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
                 outside = _fit(stats, features, k, ridge, scale, kwargs, "random", n_init,
                                config.seed)
                 model = min((inside, outside), key=lambda m: m.loss_history_[-1])
-            _, cosine, _ = match_atoms(dataset.dictionary, model.components_)
-            level["variants"][name] = {
-                "cosine": cosine.tolist(), "min_cosine": float(cosine.min()),
-                "all_atoms_recovered": bool(cosine.min() >= TARGET_COSINE),
-                "principal_angles_deg": np.degrees(
-                    principal_angles(dataset.dictionary, model.components_)).tolist(),
-                "relative_loss": model.loss_ / float(stats.yy.sum()), "n_iter": model.n_iter_}
+            level["variants"][name] = _scores(dataset.dictionary, model, stats)
+        # Started from the demonstrator's atoms: is their basin the lower one?
+        blind = level["variants"]["non_negative_sparse"]
+        kwargs = VARIANTS["non_negative_sparse"]
+        from_truth = _fit(stats, features, k, ridge, scale, kwargs, dataset.dictionary, 1,
+                          config.seed)
+        level["from_truth"] = {**_scores(dataset.dictionary, from_truth, stats),
+                               "blind_objective": blind["objective"],
+                               "truth_basin_lower": bool(from_truth.loss_history_[-1]
+                                                         < blind["objective"])}
         out["levels"].append(level)
     return out
 
 
+def _scores(true, model, stats):
+    _, cosine, _ = match_atoms(true, model.components_)
+    ceiling = span_ceiling(true, model.components_)
+    return {"cosine": cosine.tolist(), "min_cosine": float(cosine.min()),
+            "all_atoms_recovered": bool(cosine.min() >= TARGET_COSINE),
+            "span_ceiling": ceiling.tolist(), "span_ceiling_min": float(ceiling.min()),
+            "principal_angles_deg": np.degrees(principal_angles(true, model.components_)).tolist(),
+            "relative_loss": model.loss_ / float(stats.yy.sum()),
+            "objective": float(model.loss_history_[-1]), "n_iter": model.n_iter_}
+
+
 def plot_identifiability(section, path):
-    """Per-atom cosine similarity of each variant, one panel per noise level."""
+    """Per-atom cosine similarity of each variant, one panel per noise level; the
+    non-negative sparse learner started from the truth is hatched (a diagnostic)."""
     import matplotlib.pyplot as plt
 
     from .figures import panel_row, style_cosine_panel
     levels = section["levels"]
     fig, axes = panel_row(len(levels), 6.0)
     for ax, level in zip(axes, levels):
-        names = list(level["variants"])
-        k = len(level["variants"][names[0]]["cosine"])
-        width = 0.8 / len(names)
-        for j, name in enumerate(names):
-            ax.bar(np.arange(k) + (j - (len(names) - 1) / 2) * width,
-                   level["variants"][name]["cosine"], width, label=name.replace("_", " "))
+        bars = [(name.replace("_", " "), v, None) for name, v in level["variants"].items()]
+        if "from_truth" in level:
+            bars.append(("non negative sparse, from the truth", level["from_truth"], "//"))
+        k = len(bars[0][1]["cosine"])
+        width = 0.8 / len(bars)
+        for j, (label, v, hatch) in enumerate(bars):
+            if label == "unconstrained smooth":
+                label += f" (roughness {level['roughness']:g})"
+            ax.bar(np.arange(k) + (j - (len(bars) - 1) / 2) * width, v["cosine"], width,
+                   label=label, hatch=hatch, edgecolor="white" if hatch else None)
         ax.axhline(section["target_cosine"], color="black", ls="--", lw=1, label="target 0.95")
         ax.set_xticks(range(k), [f"atom {i + 1}" for i in range(k)])
         style_cosine_panel(ax, "|cosine| to the matched true atom", level["noise"])

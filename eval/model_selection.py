@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import DictionaryLearner, demo_stats, dictionary_loss, infer_coefficients
+from ifc import DictionaryLearner, demo_stats, dictionary_loss
 
 from .experiments import _relative_ridge, observe, response_of
 
-__all__ = ["run_model_selection", "plot_model_selection"]
+__all__ = ["run_model_selection", "plot_model_selection", "select_roughness"]
 
 
 def _half_stats(dataset, positions, rows, first):
@@ -29,8 +29,8 @@ def _half_stats(dataset, positions, rows, first):
                       mask=mask, dt=dataset.dt, response=response_of(dataset))
 
 
-def _select(dataset, config, ks, noise, n_init):
-    """One noise level: the rows (K, losses) and the selected K."""
+def _split(dataset, config, noise):
+    """The noisy training statistics and the held-out demonstrations' two halves."""
     rng = np.random.default_rng([config.seed, 20])
     positions = observe(dataset.positions, noise, rng)
     order = rng.permutation(len(dataset))
@@ -40,7 +40,40 @@ def _select(dataset, config, ks, noise, n_init):
     first = _half_stats(dataset, positions, held, True)
     second = _half_stats(dataset, positions, held, False)
     usable = (first.n_samples > 0) & (second.n_samples > 0) & (second.yy > 0)
-    first, second = first[np.flatnonzero(usable)], second[np.flatnonzero(usable)]
+    return stats, first[np.flatnonzero(usable)], second[np.flatnonzero(usable)], usable
+
+
+def _heldout(model, first, second):
+    """Each held-out demonstration's second-half loss / ‖Y‖², coefficients from its first."""
+    a = model.transform(first)
+    return np.array([dictionary_loss(second[[i]], model.components_, a[[i]])
+                     for i in range(len(second))]) / second.yy
+
+
+ROUGHNESS_GRID = (0.0, 1e-5, 1e-4, 1e-3, 1e-2)
+"""Relative roughness weights ``select_roughness`` tries."""
+
+
+def select_roughness(dataset, config, noise, grid=ROUGHNESS_GRID, n_init=1):
+    """The roughness prior (``DictionaryLearner(roughness=)``) with the lowest mean held-out
+    loss at K = ``config.n_components``, on the same split as the model selection; the true
+    dictionary is not looked at. Returns (the chosen weight, rows of weight and loss)."""
+    stats, first, second, _ = _split(dataset, config, noise)
+    ridge = _relative_ridge(stats, config.coef_ridge)
+    rows = []
+    for weight in grid:
+        model = DictionaryLearner(dataset.make_features(), config.n_components, ridge=ridge,
+                                  roughness=weight, n_init=n_init,
+                                  random_state=config.seed).fit(stats)
+        losses = _heldout(model, first, second)
+        rows.append({"roughness": float(weight), "heldout_mean": float(losses.mean()),
+                     "heldout_se": float(losses.std(ddof=1) / np.sqrt(len(losses)))})
+    return min(rows, key=lambda r: r["heldout_mean"])["roughness"], rows
+
+
+def _select(dataset, config, ks, noise, n_init):
+    """One noise level: the rows (K, losses) and the selected K."""
+    stats, first, second, usable = _split(dataset, config, noise)
     ridge = _relative_ridge(stats, config.coef_ridge)
     rows, previous = [], None
     for k in sorted((k for k in ks if k <= min(stats.n_features, len(stats))), reverse=True):
@@ -52,9 +85,7 @@ def _select(dataset, config, ks, noise, n_init):
             fits.append(DictionaryLearner(dataset.make_features(), k, ridge=ridge, init=start,
                                           random_state=config.seed).fit(stats))
         model = previous = min(fits, key=lambda m: m.loss_)
-        a = infer_coefficients(first, model.components_, ridge)
-        losses = np.array([dictionary_loss(second[[i]], model.components_, a[[i]])
-                           for i in range(len(second))]) / second.yy
+        losses = _heldout(model, first, second)
         rows.append({"k": int(k), "train_relative_loss": model.loss_ / float(stats.yy.sum()),
                      "heldout_mean": float(losses.mean()),
                      "heldout_se": float(losses.std(ddof=1) / np.sqrt(len(losses)))})

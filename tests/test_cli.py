@@ -147,8 +147,10 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
             lo, hi = row[method]["ci95"]
             assert lo <= row[method]["mean"] <= hi
     for level in beyond["identifiability"]["levels"]:
-        for variant in level["variants"].values():
+        for variant in [*level["variants"].values(), level["from_truth"]]:
             assert len(variant["cosine"]) == 6 and 0 <= variant["min_cosine"] <= 1
+            assert variant["min_cosine"] <= variant["span_ceiling_min"] + 1e-9
+        assert level["roughness"] in [row["roughness"] for row in level["roughness_selection"]]
     for level in beyond["model_selection"]["levels"]:
         assert level["selected_k"] in [row["k"] for row in level["rows"]]
     assert len(beyond["online"]["draws"]) == beyond["online"]["n_draws"] == 2
