@@ -34,14 +34,19 @@ def _loss(stats, dictionary, ridge):
     return dictionary_loss(stats, dictionary, infer_coefficients(stats, dictionary, ridge))
 
 
-def _stream(stats, features, k, ridge, seed, batch_size, n_init, score=None):
-    """Feed ``stats`` in batches to each solver; one row per batch (the batch learner refitted
-    on all seen). Returns (rows, the online learners)."""
+def _stream(stats, features, k, ridge, seed, batch_size, n_init, curves=True):
+    """Feed ``stats`` in batches to each solver. With ``curves``, one row per batch, the batch
+    learner refitted on all seen; without, it is fitted once, at the end. Returns (rows, the
+    online learners, the last batch learner)."""
     online = {s: OnlineDictionaryLearner(features, k, solver=s, ridge=ridge, random_state=seed)
               for s in SOLVERS}
     rows = []
     for start in range(0, len(stats), batch_size):
         stop = min(start + batch_size, len(stats))
+        for model in online.values():
+            model.partial_fit(stats[np.arange(start, stop)])
+        if not (curves or stop == len(stats)):
+            continue
         seen = stats[np.arange(stop)]
         batch = DictionaryLearner(features, min(k, stop), ridge=ridge, n_init=n_init,
                                   random_state=seed).fit(seen)
@@ -49,7 +54,6 @@ def _stream(stats, features, k, ridge, seed, batch_size, n_init, score=None):
                "batch_stats_bytes": int(sum(getattr(seen, f).nbytes for f in
                                             ("gram", "moment", "yy", "n_samples")))}
         for solver, model in online.items():
-            model.partial_fit(stats[np.arange(start, stop)])
             loss = _loss(seen, model.components_, ridge)
             row.update({f"{solver}_loss": loss, f"{solver}_ratio": loss / batch.loss_,
                         f"{solver}_state_bytes": model.state_nbytes_})
@@ -68,7 +72,7 @@ def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
     rows, online, _ = _stream(stats, features, k, ridge, config.seed, batch_size, n_init)
     n_stream = len(stats) - held_out
     _, online_part, batch_part = _stream(stats[np.arange(n_stream)], features, k, ridge,
-                                         config.seed, batch_size, n_init)
+                                         config.seed, batch_size, n_init, curves=False)
     unseen = stats[np.arange(n_stream, len(stats))]
     batch_unseen = _loss(unseen, batch_part.components_, ridge)
     held = {"batch_loss": batch_unseen}
