@@ -26,7 +26,7 @@ from ifc.rotation import sparsest_rotation
 from .experiments import _relative_ridge, _train_stats, response_of
 from .model_selection import select_roughness
 
-__all__ = ["VARIANTS", "run_identifiability", "plot_identifiability"]
+__all__ = ["VARIANTS", "run_identifiability", "plot_identifiability", "span_ceiling"]
 
 VARIANTS = {"unconstrained": {}, "non_negative": {"positive": True},
             "non_negative_sparse": {"positive": True, "l1": 1e-3},

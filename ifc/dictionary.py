@@ -284,7 +284,7 @@ def infer_coefficients(stats: DemoStats, dictionary, ridge=0.0, positive=False, 
 
 
 def _with_roughness(stats: DemoStats, features: RBFFeatures, penalty):
-    """Statistics whose losses carry penalty·βᵀRβ (R = ``features.roughness()``): G_i + penalty·R."""
+    """Statistics whose losses carry penalty·βᵀRβ, R = ``features.roughness()``: G_i + penalty·R."""
     if not penalty:
         return stats
     return DemoStats(stats.gram + penalty * features.roughness(), stats.moment, stats.yy,
