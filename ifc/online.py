@@ -80,7 +80,7 @@ class OnlineDictionaryLearner:
         ``"recursive"``: the Levenberg–Marquardt damping each batch's step starts from,
         relative to the mean diagonal of the system (raised fivefold until the step lowers
         the objective). 0.1 was chosen on two streams of 1,000 demonstrations recorded with
-        seeds 0 and 7, not on the benchmark's own demonstrations.
+        seeds 7 and 11, whose tasks are not the benchmark's.
     inner_iter : int, default 10
         ``"surrogate"``: alternations between the new batch's A-step and the D-step per
         ``partial_fit``.
