@@ -19,6 +19,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from .features import RBFFeatures
+from .flat import flat_betas
 from .regression import DemoStats
 from .validation import (as_demo_stats, check_coefficients, check_is_fitted, check_nonneg)
 
@@ -389,8 +390,7 @@ class DictionaryFromCoefficients:
 def _flat_subspace(stats, k, rel_ridge=1e-3):
     """The leading K-dimensional subspace of per-demonstration ridge flat estimates (F, K)."""
     ridge = rel_ridge * np.trace(stats.gram, axis1=1, axis2=2).mean() / stats.n_features
-    gram = stats.gram + max(ridge, 1e-300) * np.eye(stats.n_features)
-    betas = np.linalg.solve(gram, stats.moment[..., None])[..., 0]
+    betas = flat_betas(stats, max(ridge, 1e-300))
     _, _, vt = np.linalg.svd(betas, full_matrices=False)
     return vt[:k].T.copy()
 

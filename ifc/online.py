@@ -31,7 +31,8 @@ from .dictionary import (_AStep, _check_choice, _check_n_components, _check_posi
                          _damped_solve, _flat_subspace, _Packed, _projected_system, _solve_psd,
                          _unit_atoms, infer_coefficients)
 from .features import RBFFeatures
-from .validation import as_demo_stats, check_is_fitted, check_nonneg
+from .flat import flat_betas
+from .validation import as_demo_stats, check_is_fitted, check_nonneg, check_positive
 
 __all__ = ["OnlineDictionaryLearner"]
 
@@ -40,22 +41,9 @@ _STATE = {"recursive": ("gn_matrix_", "gn_vector_", "chart_", "coordinates_"),
           "surrogate": ("quadratic_", "linear_")}
 
 
-def _ridge_betas(stats, eps):
-    """Each demonstration's ridge flat estimate (G_i + εI)⁻¹ h_i: (N, F)."""
-    f = stats.n_features
-    return np.linalg.solve(stats.gram + eps * np.eye(f), stats.moment[..., None])[..., 0]
-
-
 def _leading_eigenvectors(matrix, k):
     """The K leading eigenvectors of a symmetric matrix, as columns: (F, K)."""
     return np.linalg.eigh(matrix)[1][:, ::-1][:, :k]
-
-
-def _check_positive(value, name, why=""):
-    value = float(value)
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: expected a finite value > 0{why}, got {value}")
-    return value
 
 
 class OnlineDictionaryLearner:
@@ -163,11 +151,11 @@ class OnlineDictionaryLearner:
         return self
 
     def _flat_ridge(self):
-        return _check_positive(self.flat_ridge, "flat_ridge", " (a single demonstration's "
+        return check_positive(self.flat_ridge, "flat_ridge", " (a single demonstration's "
                                "Gram matrix is often singular)")
 
     def _recursive_update(self, stats, k, ridge):
-        damping = _check_positive(self.damping, "damping")
+        damping = check_positive(self.damping, "damping")
         f = stats.n_features
         if hasattr(self, "chart_"):
             chart, x = self.chart_, self.coordinates_
@@ -176,7 +164,7 @@ class OnlineDictionaryLearner:
             flat_ridge = self._flat_ridge()
             eps = max(flat_ridge * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / f,
                       1e-300)
-            betas = _ridge_betas(stats, eps)
+            betas = flat_betas(stats, eps)
             chart = np.linalg.qr(_leading_eigenvectors(betas.T @ betas, k), mode="complete")[0]
             m = (f - k) * k
             x, past_s, past_c = np.zeros((f - k, k)), np.zeros((m, m)), np.zeros(m)
@@ -222,7 +210,7 @@ class OnlineDictionaryLearner:
             np.trace(stats.gram, axis1=1, axis2=2).sum())
         n = (self.n_seen_ if fitted else 0) + len(stats)
         eps = max(flat_ridge * gram_trace / (n * f), 1e-300)
-        betas = _ridge_betas(stats, eps)
+        betas = flat_betas(stats, eps)
         moments = moments + betas.T @ betas
         basis = _leading_eigenvectors(moments, k)
         if fitted:

@@ -47,3 +47,11 @@ def check_nonneg(value, name):
     if not np.isfinite(value) or value < 0:
         raise ValueError(f"{name}: expected a finite value >= 0, got {value}")
     return value
+
+
+def check_positive(value, name, why=""):
+    """A finite float > 0; ``why`` is added to the message."""
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: expected a finite value > 0{why}, got {value}")
+    return value
