@@ -44,7 +44,7 @@ class Body:
     ----------
     features : ifc.RBFFeatures
     lam : float
-        λ of equation 1 for the descent policies.
+        λ of eq. 1 for the descent policies.
     n_steps : int
         Control steps T of every trajectory.
     """
@@ -61,6 +61,11 @@ class Body:
         """Any batched policy q (N, 2) → command (N, 2) from starts (N, 2): a BatchRollout."""
         from envs.demonstrator import batch_policy_rollout
         return batch_policy_rollout(policy, starts, self.n_steps)
+
+    @classmethod
+    def for_dataset(cls, dataset, n_steps):
+        """The body a dataset was recorded on, for trajectories of ``n_steps`` steps."""
+        return cls(dataset.make_features(), lam=dataset.lam, n_steps=n_steps)
 
     @property
     def response(self):

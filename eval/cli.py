@@ -3,18 +3,27 @@
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
-import time
 from pathlib import Path
 
-from .files import DatasetError
-from .experiments import Config
+from . import pipeline
+from .beyond import SECTIONS
+from .beyond.robustness import n_points
+from .beyond.run import run_section
+from .config import QUICK, Config
+from .dataset import load_dataset, save_dataset
+from .files import DatasetError, staged_directory, write_json_atomic
+from .models import load_models, save_models
+from .paper import evaluate_messages, fit_messages
+from .progress import Progress
+from .report import ResultsDir, make_figures, make_videos, write_report
 
 __all__ = ["main"]
 
-QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}
-"""The reduced run of ``--quick``: under a minute, for the tests."""
+_SECTION_COMMANDS = {name.replace("_", "-"): name for name in SECTIONS}
+"""Subcommand → section name, one per experiment beyond the paper."""
 
 
 class UsageError(Exception):
@@ -24,34 +33,6 @@ class UsageError(Exception):
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
         raise UsageError(message)
-
-
-class Progress:
-    """Stage messages on stderr, numbered, with the elapsed time; a bar on a terminal."""
-
-    def __init__(self, total, quiet=False):
-        self.total, self.done, self.quiet = total, 0, quiet
-        self.start = time.perf_counter()
-        self.tty = sys.stderr.isatty()
-
-    def __call__(self, message):
-        self.done += 1
-        if self.quiet:
-            return
-        width = 24
-        filled = min(width, round(width * self.done / self.total))
-        bar = "#" * filled + "-" * (width - filled)
-        line = (f"[{bar}] {min(self.done, self.total)}/{self.total} {message} "
-                f"({time.perf_counter() - self.start:.1f} s)")
-        if self.tty:
-            sys.stderr.write("\r\033[K" + line)
-        else:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-    def close(self):
-        if self.tty and not self.quiet:
-            sys.stderr.write("\n")
 
 
 def _int_in(name, low, high=None):
@@ -135,7 +116,7 @@ def _parser():
                             ("model-selection", "held-out loss against K"),
                             ("online", "partial_fit on a stream against the batch learner"),
                             ("incremental", "learn a withheld primitive beside the known ones"),
-                            ("regressions", "ridge, Huber and lasso for equations 3 and 6"),
+                            ("regressions", "ridge, Huber and lasso for eqs. 3 and 6"),
                             ("beyond", "all the experiments beyond the paper")):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--results", type=Path, default=Path("results"),
@@ -159,23 +140,7 @@ def _check_dataset_matches(dataset, config: Config):
             f"seed {config.seed}; pass the same options as to 'ifc-bench record'")
 
 
-def _report(out: Path, results):
-    """report.md and report.html, linking the figures and videos present in ``out``."""
-    from . import pipeline
-    from .beyond import SECTIONS
-    from .experiments import N_EXAMPLES
-    from .figures import FIGURES
-    from .videos import existing_videos
-    n_tasks = min(N_EXAMPLES, results["config"]["n_test"])
-    figures = [*FIGURES.items(), *((name, title) for name, title in SECTIONS.values())]
-    pipeline.write_report(out, results,
-                          [(title, name) for name, title in figures if (out / name).is_file()],
-                          existing_videos(out, n_tasks))
-
-
 def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
-    from .figures import make_figures
-    from .videos import make_videos
     if figures:
         make_figures(out)
         progress("figures")
@@ -185,29 +150,24 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 
 def _run(args):
-    from . import pipeline
-    if args.command in ("robustness", "identifiability", "model-selection", "online",
-                        "incremental", "regressions", "beyond"):
-        import json
-        from .beyond import SECTIONS, run_section
-        from .robustness import n_points
-        names = list(SECTIONS) if args.command == "beyond" else [args.command.replace("-", "_")]
+    if args.command in _SECTION_COMMANDS or args.command == "beyond":
+        names = (list(SECTIONS) if args.command == "beyond"
+                 else [_SECTION_COMMANDS[args.command]])
         progress = Progress(len(names) + 1 + n_points(args.quick) * ("robustness" in names))
         for name in names:
             run_section(name, args.results, quick=args.quick, progress=progress)
-            progress(f"{name} → {args.results / SECTIONS[name][0]}")
-        _report(args.results, json.loads((args.results / "results.json").read_text()))
+            progress(f"{name} → {args.results / SECTIONS[name].figure}")
+        write_report(args.results, json.loads((args.results / "results.json").read_text()))
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
     if args.command in ("figures", "video"):
-        from .figures import ResultsDir
         results = ResultsDir(args.results).results
         progress = Progress(2)
         _pictures(args.results, progress, figures=args.command == "figures",
                   videos=args.command == "video",
                   max_videos=getattr(args, "max_videos", 8))
-        _report(args.results, results)
+        write_report(args.results, results)
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
@@ -215,38 +175,40 @@ def _run(args):
     if args.command == "record":
         progress = Progress(1)
         dataset = pipeline.record(config)
-        pipeline.save_dataset(args.out, dataset)
+        save_dataset(args.out, dataset)
         progress(f"recorded {len(dataset)} demonstrations → {args.out}")
     elif args.command == "fit":
-        dataset = pipeline.load_dataset(args.dataset)
+        dataset = load_dataset(args.dataset)
         _check_dataset_matches(dataset, config)
-        progress = Progress(2 * len(config.noise_levels) + 1)
+        progress = Progress(fit_messages(config) + 1)
         fitted = pipeline.fit(dataset, config, progress)
-        pipeline.save_models(args.out, fitted, config)
+        save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
-        dataset = pipeline.load_dataset(args.dataset)
+        dataset = load_dataset(args.dataset)
         _check_dataset_matches(dataset, config)
-        fitted = pipeline.load_models(args.models, config)
-        progress = Progress(2 * len(config.noise_levels) + 2)
+        fitted = load_models(args.models, config)
+        progress = Progress(evaluate_messages(config) + 1)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
         pipeline.save_samples(args.out / "samples.npz", samples)
-        pipeline.write_json_atomic(args.out / "results.json", results)
-        _report(args.out, results)
+        write_json_atomic(args.out / "results.json", results)
+        write_report(args.out, results)
         progress(f"results → {args.out / 'results.json'}")
     else:  # reproduce
-        progress = Progress(4 * len(config.noise_levels) + 5 - args.no_videos)
-        with pipeline.staged_directory(args.out) as stage:
+        # recorded, the fits, the evaluation, figures, videos, done
+        progress = Progress(1 + fit_messages(config) + evaluate_messages(config) + 1
+                            + (not args.no_videos) + 1)
+        with staged_directory(args.out) as stage:
             dataset = pipeline.record(config)
-            pipeline.save_dataset(stage / "demos.npz", dataset)
+            save_dataset(stage / "demos.npz", dataset)
             progress(f"recorded {len(dataset)} demonstrations")
             fitted = pipeline.fit(dataset, config, progress)
-            pipeline.save_models(stage / "models.npz", fitted, config)
+            save_models(stage / "models.npz", fitted, config)
             results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
             pipeline.save_samples(stage / "samples.npz", samples)
-            pipeline.write_json_atomic(stage / "results.json", results)
+            write_json_atomic(stage / "results.json", results)
             _pictures(stage, progress, videos=not args.no_videos)
-            _report(stage, results)
+            write_report(stage, results)
         progress(f"results → {args.out}/ (results.json, report.html)")
     progress.close()
 

@@ -34,7 +34,7 @@ class DemoDataset:
     dictionary: np.ndarray
     """The demonstrator's dictionary D, shape (F, K)."""
     lam: float
-    """The policy gain λ (equation 1)."""
+    """The policy gain λ (eq. 1)."""
     dt: float
     """The control period δt, in seconds."""
     features: dict

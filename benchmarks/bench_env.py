@@ -1,6 +1,6 @@
 """Benchmark of the MuJoCo body (issue targets of envs/), written as JSON.
 
-    python -m eval.bench_env --out bench_env.json
+    python -m benchmarks.bench_env --out bench_env.json
 
 Every figure is a median over repeats, with its anchors measured in the same run:
 
@@ -39,7 +39,8 @@ from envs.render import gl_status
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
 
-from .primitives import default_dictionary, sample_mixtures
+from eval.primitives import default_dictionary, sample_mixtures
+
 from .timing import median_time
 
 FRAME_SKIP, T, LAM = 10, 100, 1.0

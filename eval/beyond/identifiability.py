@@ -23,10 +23,15 @@ import numpy as np
 from ifc import DictionaryLearner, match_atoms, principal_angles
 from ifc.rotation import sparsest_rotation
 
-from .experiments import _relative_ridge, _train_stats, response_of
+from .. import streams
+from ..observation import relative_ridge, response_of, train_stats
+from ..plotting import panel_row, save_figure, style_cosine_panel
 from .model_selection import select_roughness
 
-__all__ = ["VARIANTS", "run_identifiability", "plot_identifiability", "span_ceiling"]
+__all__ = ["FIGURE", "TITLE", "VARIANTS", "run_identifiability", "run", "plot_identifiability",
+           "summary", "span_ceiling"]
+
+FIGURE, TITLE = "fig6_identifiability.png", "Identifiability under constraints"
 
 VARIANTS = {"unconstrained": {}, "non_negative": {"positive": True},
             "non_negative_sparse": {"positive": True, "l1": 1e-3},
@@ -60,9 +65,9 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
     out = {"target_cosine": TARGET_COSINE, "l1_relative": VARIANTS["non_negative_sparse"]["l1"],
            "levels": []}
     for index, noise in enumerate(noise_levels):
-        stats = _train_stats(dataset, noise, 10 + index, config.seed, response_of(dataset))
-        ridge = _relative_ridge(stats, config.coef_ridge)
-        scale = _relative_ridge(stats, 1.0)
+        stats = train_stats(dataset, noise, streams.IDENTIFIABILITY_LEVELS + index, config.seed, response_of(dataset))
+        ridge = relative_ridge(stats, config.coef_ridge)
+        scale = relative_ridge(stats, 1.0)
         roughness, roughness_rows = select_roughness(dataset, config, noise)
         level = {"noise": noise, "variants": {}, "roughness": roughness,
                  "roughness_selection": roughness_rows}
@@ -113,9 +118,6 @@ def _scores(true, model, stats):
 def plot_identifiability(section, path):
     """Per-atom cosine similarity of each variant, one panel per noise level; the
     non-negative sparse learner started from the truth is hatched (a diagnostic)."""
-    import matplotlib.pyplot as plt
-
-    from .figures import panel_row, style_cosine_panel
     levels = section["levels"]
     fig, axes = panel_row(len(levels), 6.0)
     for ax, level in zip(axes, levels):
@@ -133,5 +135,25 @@ def plot_identifiability(section, path):
         ax.set_xticks(range(k), [f"atom {i + 1}" for i in range(k)])
         style_cosine_panel(ax, "|cosine| to the matched true atom", level["noise"])
     fig.suptitle("Identifiability: learned atoms against the demonstrator's after matching")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    return run_identifiability(rep.dataset, rep.config, n_init=1 if quick else 3)
+
+
+def summary(section):
+    """The report's sentence: the worst matched atom of each variant, and from the truth."""
+    parts = []
+    for level in section["levels"]:
+        parts.append(f"σ = {level['noise']:g}: " + ", ".join(
+            f"{name.replace('_', ' ')} min cosine {v['min_cosine']:.2f}"
+            for name, v in level["variants"].items()))
+    truth = "; ".join(
+        f"σ = {level['noise']:g}: {level['from_truth']['min_cosine']:.2f}, objective "
+        f"{'below' if level['from_truth']['truth_basin_lower'] else 'not below'} the blind "
+        f"run's" for level in section["levels"] if "from_truth" in level)
+    return ("Worst matched atom (target ≥ 0.95 for every atom): " + "; ".join(parts)
+            + ". The non-negative sparse learner started from the demonstrator's atoms: "
+            + truth + ".")

@@ -15,9 +15,14 @@ import numpy as np
 
 from ifc import DictionaryLearner, demo_stats, dictionary_loss
 
-from .experiments import _relative_ridge, observe, response_of
+from .. import streams
+from ..observation import observe, relative_ridge, response_of
+from ..plotting import panel_row, save_figure
 
-__all__ = ["run_model_selection", "plot_model_selection", "select_roughness"]
+__all__ = ["FIGURE", "TITLE", "run_model_selection", "run", "plot_model_selection", "summary",
+           "select_roughness"]
+
+FIGURE, TITLE = "fig7_model_selection.png", "Model selection: held-out loss against K"
 
 
 def _half_stats(dataset, positions, rows, first):
@@ -31,7 +36,7 @@ def _half_stats(dataset, positions, rows, first):
 
 def _split(dataset, config, noise):
     """The noisy training statistics and the held-out demonstrations' two halves."""
-    rng = np.random.default_rng([config.seed, 20])
+    rng = streams.generator(config.seed, streams.MODEL_SELECTION)
     positions = observe(dataset.positions, noise, rng)
     order = rng.permutation(len(dataset))
     held, train = order[: len(order) // 4], order[len(order) // 4:]
@@ -59,7 +64,7 @@ def select_roughness(dataset, config, noise, grid=ROUGHNESS_GRID, n_init=1):
     loss at K = ``config.n_components``, on the same split as the model selection; the true
     dictionary is not looked at. Returns (the chosen weight, rows of weight and loss)."""
     stats, first, second, _ = _split(dataset, config, noise)
-    ridge = _relative_ridge(stats, config.coef_ridge)
+    ridge = relative_ridge(stats, config.coef_ridge)
     rows = []
     for weight in grid:
         model = DictionaryLearner(dataset.make_features(), config.n_components, ridge=ridge,
@@ -74,7 +79,7 @@ def select_roughness(dataset, config, noise, grid=ROUGHNESS_GRID, n_init=1):
 def _select(dataset, config, ks, noise, n_init):
     """One noise level: the rows (K, losses) and the selected K."""
     stats, first, second, usable = _split(dataset, config, noise)
-    ridge = _relative_ridge(stats, config.coef_ridge)
+    ridge = relative_ridge(stats, config.coef_ridge)
     rows, previous = [], None
     for k in sorted((k for k in ks if k <= min(stats.n_features, len(stats))), reverse=True):
         fits = [DictionaryLearner(dataset.make_features(), k, ridge=ridge, n_init=n_init,
@@ -108,9 +113,6 @@ def run_model_selection(dataset, config, ks=range(2, 13), noise_levels=(0.0, 0.0
 
 def plot_model_selection(section, path):
     """Held-out and training loss against K, the true and the selected K marked, per level."""
-    import matplotlib.pyplot as plt
-
-    from .figures import panel_row
     levels = section["levels"]
     fig, axes = panel_row(len(levels))
     for ax, level in zip(axes, levels):
@@ -128,5 +130,18 @@ def plot_model_selection(section, path):
         ax.set_title(f"observation noise σ = {level['noise']:g}")
         ax.legend(fontsize=8)
     fig.suptitle("Model selection: held-out loss against K")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    return run_model_selection(rep.dataset, rep.config,
+                               ks=range(2, 9) if quick else range(2, 13),
+                               n_init=1 if quick else 2)
+
+
+def summary(section):
+    """The report's sentence: the K selected at each noise level."""
+    return ("The one-SE rule on held-out loss selects " + ", ".join(
+        f"K = {level['selected_k']} at σ = {level['noise']:g}" for level in section["levels"])
+        + f" (true K = {section['true_k']}).")

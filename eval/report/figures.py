@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ifc import match_atoms
 
-from ifc import CostFunction, match_atoms  # noqa: E402
+from ..models import model_key
+from ..paper import METHODS, error_key
+from ..plotting import METHOD_LABELS, plt, save_figure
+from ..primitives import PRIMITIVES
+from .results_dir import ResultsDir
 
-from .dataset import load_dataset  # noqa: E402
-from .files import DatasetError, read_npz  # noqa: E402
-from .experiments import METHODS  # noqa: E402
-from .primitives import PRIMITIVES  # noqa: E402
-
-__all__ = ["FIGURES", "ResultsDir", "make_figures"]
+__all__ = ["FIGURES", "make_figures"]
 
 FIGURES = {
     "fig1_dictionaries.png": "Figure 1: primitive tasks as cost maps",
@@ -28,58 +24,7 @@ FIGURES = {
 }
 """File name → title, in report order."""
 
-METHOD_LABELS = {"flat": "flat imitator", "from_coefficients": "from coefficients (4.1)",
-                 "full": "full learner (4.2)", "behavior_cloning": "behavior cloning"}
-_RESOLUTION = 80
 _CMAP = "RdBu_r"   # dark red: high cost; blue: low cost
-
-
-class ResultsDir:
-    """The files of a results directory, each checked on first use."""
-
-    REQUIRED = {"demos.npz": "ifc-bench record", "models.npz": "ifc-bench fit",
-                "samples.npz": "ifc-bench evaluate", "results.json": "ifc-bench evaluate"}
-
-    def __init__(self, path):
-        self.path = Path(path)
-        missing = [f"{name} (made by '{cmd}')" for name, cmd in self.REQUIRED.items()
-                   if not (self.path / name).is_file()]
-        if missing:
-            raise DatasetError(f"{self.path}: missing {', '.join(missing)}; run "
-                               f"'ifc-bench reproduce --out {self.path}' to make them all")
-        self.dataset = load_dataset(self.path / "demos.npz")
-        self.features = self.dataset.make_features()
-        self.samples = read_npz(self.path / "samples.npz", "samples", "ifc-bench evaluate")
-        self.models = read_npz(self.path / "models.npz", "models", "ifc-bench fit")
-        try:
-            self.results = json.loads((self.path / "results.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise DatasetError(f"{self.path / 'results.json'}: unreadable ({exc}); run "
-                               f"'ifc-bench evaluate' again") from None
-        for key in ("examples/beta", "examples/demonstrator/same_start", "level0/4.2/flat/new_start/rel_l2"):
-            if key not in self.samples:
-                raise DatasetError(f"{self.path / 'samples.npz'}: missing {key!r}; run "
-                                   f"'ifc-bench evaluate' again")
-
-    def cost_map(self, beta):
-        """Cost on a grid over [0, 1]², (res, res) indexed [iy, ix]."""
-        return CostFunction(self.features, beta).grid_values(_RESOLUTION)
-
-
-def panel_row(n, width=6.2, height=4.2):
-    """A figure with one row of ``n`` panels: (fig, list of n axes)."""
-    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False,
-                             constrained_layout=True)
-    return fig, list(axes[0])
-
-
-def style_cosine_panel(ax, ylabel, noise):
-    """Axes of a |cosine| bar panel: [0, 1] with room for the legend above the bars."""
-    ax.set_ylim(0, 1.25)
-    ax.set_yticks(np.linspace(0, 1, 6))
-    ax.set_ylabel(ylabel)
-    ax.set_title(f"observation noise σ = {noise:g}")
-    ax.legend(fontsize=7, loc="upper center", ncol=3)
 
 
 def _matched(true, learned):
@@ -111,8 +56,8 @@ def figure_dictionaries(res: ResultsDir, path):
     """Figure 1: true, 4.1 and 4.2 dictionaries as cost maps, learned atoms matched."""
     true = res.dataset.dictionary
     rows = [("demonstrator", true, None)]
-    for key, name in (("level0_from_coefficients", "learned, 4.1"), ("level0_full", "learned, 4.2")):
-        matched, cosine = _matched(true, res.models[key])
+    for key, name in (("from_coefficients", "learned, 4.1"), ("full", "learned, 4.2")):
+        matched, cosine = _matched(true, res.models[model_key(0, key)])
         rows.append((name, matched, cosine))
     k = true.shape[1]
     fig, axes = plt.subplots(3, k, figsize=(2.3 * k + 1.2, 7.4), constrained_layout=True)
@@ -135,23 +80,21 @@ def figure_dictionaries(res: ResultsDir, path):
         fig.colorbar(im, ax=axes[r, :].tolist(), shrink=0.9, label="cost f(q)")
     fig.suptitle("Primitive tasks as cost maps over Q = [0, 1]²; learned atoms matched in "
                  "order, sign and scale", fontsize=11)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def figure_reproductions(res: ResultsDir, path):
     """Figure 2: demonstrations of mixed tasks and the 4.1 learner's reproductions."""
-    s = res.samples
-    coefficients = s["examples/4.1/coefficients"]
+    coefficients = res.example("4.1", "coefficients")
     n = len(coefficients)
-    d_hat = res.models["level0_from_coefficients"]
+    d_hat = res.models[model_key(0, "from_coefficients")]
     fig, axes = plt.subplots(2, n, figsize=(3.0 * n + 1.0, 6.4), constrained_layout=True)
     axes = np.atleast_2d(axes).reshape(2, n)
     for j in range(n):
         for r, (beta, traj, color, label) in enumerate((
-                (res.dataset.dictionary @ coefficients[j], s["examples/4.1/demonstrator"][j],
+                (res.dataset.dictionary @ coefficients[j], res.example("4.1", "demonstrator")[j],
                  "black", "demonstrator"),
-                (d_hat @ coefficients[j], s["examples/4.1/imitator"][j], "tab:orange",
+                (d_hat @ coefficients[j], res.example("4.1", "imitator")[j], "tab:orange",
                  "imitator (4.1)"))):
             values = res.cost_map(beta)
             im = _show_map(axes[r, j], values, np.abs(values).max() or 1.0)
@@ -164,15 +107,13 @@ def figure_reproductions(res: ResultsDir, path):
         fig.colorbar(im, ax=axes[:, j].tolist(), shrink=0.6, label="cost")
     fig.suptitle("Demonstrations (top, true cost) and their reproduction by the 4.1 learner "
                  "(bottom, inferred cost); ★ start", fontsize=11)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def figure_imitators(res: ResultsDir, path, task=0):
     """Figure 3: one task, its demonstration and three imitators, same and new starts."""
-    s = res.samples
-    columns = [("demonstrator", s["examples/beta"][task], "black")] + [
-        (METHOD_LABELS[m], s[f"examples/{m}/beta"][task], color)
+    columns = [("demonstrator", res.example("beta")[task], "black")] + [
+        (METHOD_LABELS[m], res.example(m, "beta")[task], color)
         for m, color in (("flat", "tab:green"), ("from_coefficients", "tab:orange"),
                          ("full", "tab:purple"))]
     keys = ["demonstrator", "flat", "from_coefficients", "full"]
@@ -185,13 +126,13 @@ def figure_imitators(res: ResultsDir, path, task=0):
             im = _show_map(ax, values, vmax)
             _axes_style(ax)
             if r == 0:
-                _draw_trajectory(ax, s[f"examples/{key}/same_start"][task], color)
+                _draw_trajectory(ax, res.example(key, "same_start")[task], color)
                 ax.set_title(f"{label}\n(demonstrator's start)", fontsize=9)
             else:
-                for q in s["examples/demonstrator/new_start"][task]:
+                for q in res.example("demonstrator", "new_start")[task]:
                     if key != "demonstrator":
                         ax.plot(q[:, 0], q[:, 1], ":", color="black", lw=1.0)
-                for q in s[f"examples/{key}/new_start"][task]:
+                for q in res.example(key, "new_start")[task]:
                     _draw_trajectory(ax, q, color)
                 ax.set_title(f"{label}\n(new starts; dotted: demonstrator)", fontsize=9)
             ax.set_xlabel("x (m)")
@@ -200,8 +141,7 @@ def figure_imitators(res: ResultsDir, path, task=0):
         fig.colorbar(im, ax=axes[:, c].tolist(), shrink=0.6, label="cost (own model)")
     fig.suptitle("One demonstrated task and its imitations; each map is the cost the agent "
                  "believes in; ★ start", fontsize=11)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def figure_errors(res: ResultsDir, path):
@@ -215,7 +155,7 @@ def figure_errors(res: ResultsDir, path):
             data, labels, colors = [], [], []
             for m, method in enumerate(METHODS):
                 for start, color in (("same_start", "tab:blue"), ("new_start", "tab:red")):
-                    values = res.samples[f"level{c}/4.2/{method}/{start}/{metric}"]
+                    values = res.samples[error_key(c, "4.2", method, start, metric=metric)]
                     data.append(np.clip(values[np.isfinite(values)], 1e-6, None))
                     labels.append(f"{METHOD_LABELS[method]}\n{start.replace('_', ' ')}")
                     colors.append(color)
@@ -232,8 +172,7 @@ def figure_errors(res: ResultsDir, path):
             ax.grid(axis="y", alpha=0.3)
     fig.suptitle("Experiment 4.2: imitation error per trajectory (blue: demonstrator's "
                  "start, red: new starts)", fontsize=11)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def make_figures(results_dir, out_dir=None):

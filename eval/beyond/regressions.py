@@ -15,10 +15,17 @@ from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, mix, re
                  relative_l2)
 from ifc.robust import huber_fit, lasso_from_stats
 
-from .experiments import _relative_ridge, observe, protocol, response_of
-from .stats import summarize
+from .. import streams
+from ..body import Body
+from ..observation import observe, relative_ridge, response_of
+from ..paper import protocol
+from ..plotting import panel_row, save_figure
+from ..stats import summarize
 
-__all__ = ["REGRESSIONS", "run_regressions", "plot_regressions"]
+__all__ = ["FIGURE", "TITLE", "REGRESSIONS", "run_regressions", "run", "plot_regressions",
+           "summary"]
+
+FIGURE, TITLE = "fig10_regressions.png", "Other regressions: ridge, Huber, lasso"
 
 REGRESSIONS = ("least_squares", "ridge", "huber", "lasso")
 GLITCH_RATE, GLITCH_SIZE = 0.02, 0.02
@@ -52,13 +59,13 @@ def run_regressions(dataset, models, config, body):
     out = {"noise": noise, "glitch_rate": GLITCH_RATE, "glitch_size": GLITCH_SIZE,
            "ridge_relative": RIDGE, "l1_relative": L1, "conditions": {}}
     for condition in ("gaussian", "gaussian_and_glitches"):
-        rng = np.random.default_rng([config.seed, 50, condition == "gaussian_and_glitches"])
+        rng = streams.generator(config.seed, streams.REGRESSIONS, condition == "gaussian_and_glitches")
         seen = observe(p.demo.positions, noise, rng)
         if condition == "gaussian_and_glitches":
             seen = _glitch(seen, rng)
         stats = demo_stats(None, dataset.make_features(), dataset.lam, positions=seen,
                            mask=p.demo.mask, dt=p.demo.dt, response=response_of(dataset))
-        unit = _relative_ridge(stats, 1.0)
+        unit = relative_ridge(stats, 1.0)
         betas = {
             ("flat", "least_squares"): flat_betas(stats, 1e-9 * unit),
             ("flat", "ridge"): flat_betas(stats, RIDGE * unit),
@@ -84,9 +91,6 @@ def run_regressions(dataset, models, config, body):
 
 def plot_regressions(section, path):
     """Mean new-start error with its 95% CI: regressions × step, one panel per condition."""
-    import matplotlib.pyplot as plt
-
-    from .figures import panel_row
     conditions = section["conditions"]
     fig, axes = panel_row(len(conditions))
     for ax, (condition, table) in zip(axes, conditions.items()):
@@ -102,5 +106,25 @@ def plot_regressions(section, path):
         ax.set_title(condition.replace("_", " "))
         ax.legend(fontsize=8)
     fig.suptitle(f"Regression methods (observation noise σ = {section['noise']:g})")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    dataset, config = rep.dataset, rep.config
+    return run_regressions(dataset, rep.models(), config,
+                           Body.for_dataset(dataset, config.n_steps))
+
+
+def summary(section):
+    """The report's sentence: least squares and Huber against the best, per condition."""
+    parts = []
+    for condition, table in section["conditions"].items():
+        best = min(((step, r, v["rel_l2_mean"]) for step, rows in table.items()
+                    for r, v in rows.items()), key=lambda x: x[2])
+        ls = table["coefficients"]["least_squares"]["rel_l2_mean"]
+        hub = table["coefficients"]["huber"]["rel_l2_mean"]
+        parts.append(f"{condition.replace('_', ' ')}: coefficients by least squares "
+                     f"{ls:.3g}, by Huber {hub:.3g}; best {best[1].replace('_', ' ')} "
+                     f"({best[0]}) {best[2]:.3g}")
+    return f"Mean new-start rel L2 (σ = {section['noise']:g}): " + "; ".join(parts) + "."

@@ -1,7 +1,7 @@
 """Online learning: the dictionary updated as demonstrations arrive, against the batch learner.
 
 Demonstrations arrive in batches. After each, the three online solvers (``ifc.online``) and a
-batch learner refitted on everything seen so far are scored by the loss of equation 5 over
+batch learner refitted on everything seen so far are scored by the loss of eq. 5 over
 all demonstrations seen (coefficients re-inferred on each dictionary). The online learners'
 state has a fixed size; the batch learner keeps every demonstration's statistics.
 
@@ -16,14 +16,18 @@ import numpy as np
 from ifc import DictionaryLearner, dictionary_loss, infer_coefficients
 from ifc.online import OnlineDictionaryLearner
 
-from .experiments import _relative_ridge, _train_stats, response_of
-from .stats import summarize
+from .. import streams
+from ..observation import relative_ridge, response_of, train_stats
+from ..plotting import plt, save_figure
+from ..stats import summarize
 
-__all__ = ["run_online", "plot_online"]
+__all__ = ["FIGURE", "TITLE", "run_online", "run", "plot_online", "summary"]
+
+FIGURE, TITLE = "fig8_online.png", "Online learning against the batch learner"
 
 TARGET_RATIO = 1.05
-NOISE_STREAM = 30
-"""The noise draws' index in ``_train_stats``: apart from the main experiments' levels."""
+NOISE_STREAM = streams.ONLINE_DRAWS
+"""The noise draws' first index in ``train_stats`` (``streams``)."""
 SOLVERS = ("recursive", "surrogate", "moments")
 COLORS = {"recursive": "C3", "surrogate": "C1", "moments": "C2"}
 PARAMS = {"recursive": ("damping", "flat_ridge"), "surrogate": ("forget", "inner_iter"),
@@ -63,12 +67,12 @@ def _stream(stats, features, k, ridge, seed, batch_size, n_init, curves=True):
 
 def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
     """One noise draw: the curves over the whole stream, and the held-out scores."""
-    stats = _train_stats(dataset, noise, NOISE_STREAM + index, config.seed, response_of(dataset))
+    stats = train_stats(dataset, noise, NOISE_STREAM + index, config.seed, response_of(dataset))
     if not 0 < held_out < len(stats):
         raise ValueError(f"held_out: expected 0 < held_out < {len(stats)} demonstrations, "
                          f"got {held_out}")
     features, k = dataset.make_features(), config.n_components
-    ridge = _relative_ridge(stats, config.coef_ridge)
+    ridge = relative_ridge(stats, config.coef_ridge)
     rows, online, _ = _stream(stats, features, k, ridge, config.seed, batch_size, n_init)
     n_stream = len(stats) - held_out
     _, online_part, batch_part = _stream(stats[np.arange(n_stream)], features, k, ridge,
@@ -114,7 +118,6 @@ def run_online(dataset, config, batch_size=20, noise=0.0005, n_init=2, held_out=
 def plot_online(section, path):
     """Online / batch loss over the demonstrations seen (mean over the noise draws, band from
     the lowest to the highest), and the memory each learner keeps."""
-    import matplotlib.pyplot as plt
     draws, solvers = section["draws"], section["solvers"]
     rows = draws[0]["rows"]
     n = [r["n_seen"] for r in rows]
@@ -146,5 +149,34 @@ def plot_online(section, path):
     fig.suptitle(f"Online learning (observation noise σ = {section['noise']:g}, batches of "
                  f"{section['batch_size']}; held out: {held['n_held_out']} demonstrations "
                  f"after streaming {held['n_stream']})")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    return run_online(rep.dataset, rep.config, batch_size=10 if quick else 20,
+                      n_init=1 if quick else 2, held_out=10 if quick else 40,
+                      n_draws=2 if quick else 5)
+
+
+def summary(section):
+    """The report's sentence: each solver's final and held-out ratio, and its memory."""
+    s = section
+    last, held, default = s["draws"][0]["rows"][-1], s["held_out"], s["default_solver"]
+    solvers = sorted(s["solvers"].items(), key=lambda item: item[0] != default)
+    d = s["solvers"][default]
+    lo, hi = d["final_ratio_ci95"]
+    return (f"After all {last['n_seen']} demonstrations the default "
+            f"{default} solver's loss over them is {d['final_ratio_mean']:.3f}× the "
+            f"batch learner's (95% CI {lo:.3f}–{hi:.3f} over {s['n_draws']} noise "
+            f"draws; target ≤ {s['target_ratio']} in every draw: "
+            f"{'met' if d['within_target'] else 'not met'}), in "
+            f"{d['state_bytes'] / 1e3:.0f} kB of state against "
+            f"{last['batch_stats_bytes'] / 1e3:.0f} kB of batch statistics; "
+            + ", ".join(f"{name} {v['final_ratio_mean']:.3f}× "
+                        f"({v['state_bytes'] / 1e3:.0f} kB)"
+                        for name, v in solvers[1:])
+            + f". On the last {held['n_held_out']} demonstrations, held out after "
+            f"streaming the first {held['n_stream']}: " + ", ".join(
+                f"{name} {v['held_out_ratio_mean']:.3f}×" for name, v in solvers)
+            + ".")

@@ -1,6 +1,6 @@
 """Benchmark of the dictionary learners (issue targets of ifc/), written as JSON.
 
-    python -m eval.bench_learners --out bench_learners.json
+    python -m benchmarks.bench_learners --out bench_learners.json
 
 Data: ideal first-order demonstrations (``ifc.first_order_rollout``) of the default
 dictionary's mixed tasks, one start per task, T = 100, F = 25, K = 6. Every figure is a median
@@ -8,7 +8,7 @@ over repeats, with its anchor measured in the same run:
 
 - one alternating iteration at N = 200 and N = 20,000 (targets 1 ms and 50 ms);
 - a full fit to tolerance at N = 200 (target 0.5 s), against the naive way: the full Φ_i kept
-  and multiplied every iteration, with D-steps by gradient (equation 7);
+  and multiplied every iteration, with D-steps by gradient (eq. 7);
 - iterations and time to reach a loss within 1% of the best of several restarts.
 """
 
@@ -25,7 +25,8 @@ import numpy as np
 from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
 from ifc.dictionary import DictionaryLearner, _a_step, _AStep, _d_step_exact, _lm_step, _Packed
 
-from .primitives import default_dictionary, sample_mixtures
+from eval.primitives import default_dictionary, sample_mixtures
+
 from .timing import median_time
 
 LAM, DT, T, K = 1.0, 0.02, 100, 6
@@ -69,7 +70,7 @@ def _naive_fit(phis, ys, d, max_iter, time_budget, target):
         history.append(float(np.sum(resid**2)))
         if history[-1] <= target or time.perf_counter() - start > time_budget:
             break
-        # Equation 7 with step 1/L, L bounded by 2 Σ ‖a_i‖² ‖Φ_i‖²_2.
+        # Eq. 7 with step 1/L, L bounded by 2 Σ ‖a_i‖² ‖Φ_i‖²_2.
         lip = 2 * np.sum(np.sum(a**2, axis=1) * np.linalg.norm(phis, ord=2, axis=(1, 2))**2)
         for _ in range(10):
             resid = ys - np.einsum("nmf,fk,nk->nm", phis, d, a)

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import html
 
-from .experiments import METHODS, PAPER
+from ..beyond import SECTIONS, summary_lines
+from ..paper import METHODS, PAPER
 
 __all__ = ["report_blocks", "render_markdown", "render_html"]
 
@@ -85,12 +86,11 @@ def report_blocks(results, figures=(), videos=()):
         blocks.append(("p", f"Full learner: {fit['n_iter']} iterations, loss/‖Y‖² = "
                             f"{_fmt(fit['relative_loss'])}; principal angles to the "
                             f"demonstrator's span {', '.join(f'{a:.1f}°' for a in angles)}."))
-    from .beyond import SECTIONS, summary_lines
     beyond = summary_lines(results)
     if beyond:
         blocks.append(("h2", "Beyond the paper"))
         for name, line in beyond:
-            blocks += [("h3", SECTIONS[name][1]), ("p", line)]
+            blocks += [("h3", SECTIONS[name].title), ("p", line)]
     if figures:
         blocks.append(("h2", "Figures"))
         blocks += [("figure", title, path) for title, path in figures]

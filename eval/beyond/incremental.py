@@ -12,10 +12,14 @@ import numpy as np
 
 from ifc.incremental import IncrementalDictionaryLearner
 
-from .experiments import _relative_ridge, _train_stats, response_of
-from .primitives import PRIMITIVES
+from .. import streams
+from ..observation import relative_ridge, response_of, train_stats
+from ..plotting import panel_row, save_figure, style_cosine_panel
+from ..primitives import PRIMITIVES
 
-__all__ = ["run_incremental", "plot_incremental"]
+__all__ = ["FIGURE", "TITLE", "run_incremental", "run", "plot_incremental", "summary"]
+
+FIGURE, TITLE = "fig9_incremental.png", "Incremental discovery of a withheld primitive"
 
 
 def _cosine(a, b):
@@ -28,8 +32,8 @@ def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
     names = list(PRIMITIVES)[: true.shape[1]]
     out = {"primitives": names, "levels": []}
     for index, noise in enumerate(noise_levels):
-        stats = _train_stats(dataset, noise, 40 + index, config.seed, response_of(dataset))
-        ridge = _relative_ridge(stats, config.coef_ridge)
+        stats = train_stats(dataset, noise, streams.INCREMENTAL_LEVELS + index, config.seed, response_of(dataset))
+        ridge = relative_ridge(stats, config.coef_ridge)
         rows = []
         for j in range(true.shape[1]):
             known = np.delete(true, j, axis=1)
@@ -51,9 +55,6 @@ def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
 
 def plot_incremental(section, path):
     """Per withheld primitive: cosine of the unexplained part, free and non-negative."""
-    import matplotlib.pyplot as plt
-
-    from .figures import panel_row, style_cosine_panel
     levels = section["levels"]
     fig, axes = panel_row(len(levels), 6.5, 4.4)
     for ax, level in zip(axes, levels):
@@ -67,5 +68,24 @@ def plot_incremental(section, path):
         ax.set_xticks(x, [r["withheld"].replace("_", "\n") for r in rows], fontsize=8)
         style_cosine_panel(ax, "|cosine| to the withheld primitive", level["noise"])
     fig.suptitle("Incremental discovery: one primitive withheld, learned beside the other five")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    return run_incremental(rep.dataset, rep.config, n_init=1 if quick else 3)
+
+
+def summary(section):
+    """The report's sentence: the cosines of the withheld primitives, free and non-negative."""
+    parts = []
+    for level in section["levels"]:
+        rows = level["rows"]
+        parts.append(f"σ = {level['noise']:g}: the part outside the known span at cosine "
+                     f"{min(r['free_unexplained_cosine'] for r in rows):.2f}–"
+                     f"{max(r['free_unexplained_cosine'] for r in rows):.2f} (free "
+                     f"coefficients), whole atoms at "
+                     f"{min(r['non_negative_cosine'] for r in rows):.2f}–"
+                     f"{max(r['non_negative_cosine'] for r in rows):.2f} (non-negative)")
+    return ("Each primitive withheld in turn and learned beside the other five: "
+            + "; ".join(parts) + ".")

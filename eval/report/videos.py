@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .experiments import METHODS
-from .figures import METHOD_LABELS, ResultsDir
+from envs import render_overlay, write_video
+
+from ..paper import METHODS
+from ..plotting import METHOD_LABELS
+from .results_dir import ResultsDir
 
 __all__ = ["VIDEO_COLORS", "video_names", "make_videos"]
 
@@ -46,29 +49,26 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
 
     Returns the list of paths written.
     """
-    from envs.render import render_overlay
-    from envs.video import write_video
-
     res = ResultsDir(results_dir)
     out = Path(out_dir) if out_dir is not None else res.path
     out.mkdir(parents=True, exist_ok=True)
-    s = res.samples
-    n_tasks = len(s["examples/beta"])
+    n_tasks = len(res.example("beta"))
     fps = round(1.0 / res.dataset.dt)
     agents = ["demonstrator", *METHODS]
     colors = [VIDEO_COLORS[a][1] for a in agents]
     made = []
     for stem, task, kind, _ in video_names(n_tasks)[:max_videos]:
         if kind == "same_start":
-            paths = [s[f"examples/{a}/same_start"][task] for a in agents]
+            paths = [res.example(a, "same_start")[task] for a in agents]
         else:
-            paths = [s[f"examples/{a}/new_start"][task][0] for a in agents]
+            paths = [res.example(a, "new_start")[task][0] for a in agents]
+        beta = res.example("beta")[task]
         mp4 = out / f"{stem}.mp4"
-        write_video(mp4, render_overlay(paths, colors, beta=s["examples/beta"][task],
+        write_video(mp4, render_overlay(paths, colors, beta=beta,
                                         features=res.features, width=width, height=height,
                                         visual=visual), fps=fps)
         # The GIF preview: half size, every other frame.
-        frames = render_overlay([p[::2] for p in paths], colors, beta=s["examples/beta"][task],
+        frames = render_overlay([p[::2] for p in paths], colors, beta=beta,
                                 features=res.features, width=width // 4 * 2,
                                 height=height // 4 * 2, visual=visual)
         write_video(out / f"{stem}.gif", frames, fps=max(1, fps // 2))

@@ -11,9 +11,16 @@ import dataclasses
 import numpy as np
 from scipy import stats as scipy_stats
 
-from .experiments import METHODS, Config, evaluate, fit_models
+from ..body import Body
+from ..config import Config
+from ..paper import METHODS, evaluate, fit_models
+from ..pipeline import record
+from ..plotting import METHOD_LABELS, panel_row, save_figure
 
-__all__ = ["AXES", "QUICK_AXES", "n_points", "run_robustness", "plot_robustness"]
+__all__ = ["FIGURE", "TITLE", "AXES", "QUICK_AXES", "n_points", "run_robustness", "run",
+           "plot_robustness", "summary"]
+
+FIGURE, TITLE = "fig5_robustness.png", "Robustness of 4.2 to noise, N and T"
 
 AXES = {"noise": (0.0, 0.0002, 0.0005, 0.001, 0.002),
         "n_train": (10, 30, 100, 300, 1000),
@@ -78,9 +85,6 @@ _LABELS = {"noise": "observation noise σ (state units)", "n_train": "training d
 
 def plot_robustness(section, path):
     """One panel per axis: each method's mean new-start error with its 95% band."""
-    import matplotlib.pyplot as plt
-
-    from .figures import METHOD_LABELS, panel_row
     axes = section["axes"]
     fig, panels = panel_row(len(axes), 5.2)
     for ax, (axis, curve) in zip(panels, axes.items()):
@@ -101,5 +105,25 @@ def plot_robustness(section, path):
     panels[0].legend(fontsize=8)
     fig.suptitle(f"Robustness of experiment 4.2 from new starts; bands: 95% t-interval over "
                  f"{len(section['seeds'])} seed(s)")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
+
+
+def run(rep, quick=False, progress=None):
+    """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
+    config = rep.config
+    base_point = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else BASE
+    return run_robustness(
+        config, record, Body.for_dataset,
+        seeds=(config.seed,) if quick else tuple(config.seed + i for i in range(3)),
+        axes=QUICK_AXES if quick else AXES, base_point=base_point, progress=progress)
+
+
+def summary(section):
+    """The report's sentence: each method's mean at the largest noise."""
+    noise = section["axes"].get("noise", [])
+    if not noise:
+        return None
+    last = noise[-1]
+    return (f"At the largest noise (σ = {last['value']:g}) the mean new-start rel L2 is "
+            + ", ".join(f"{m.replace('_', ' ')} {last[m]['mean']:.3g}" for m in METHODS)
+            + f" (over {len(section['seeds'])} seed(s)).")

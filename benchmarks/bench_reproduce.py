@@ -1,6 +1,6 @@
 """Benchmark of the whole reproduction and of the pictures, written as JSON.
 
-    python -m eval.bench_reproduce --out bench_reproduce.json
+    python -m benchmarks.bench_reproduce --out bench_reproduce.json
 
 - ``ifc-bench reproduce --no-videos`` at the default size (target: under 60 s), its stages
   timed in-process: recording, fitting, evaluating, figures;
@@ -23,22 +23,24 @@ from pathlib import Path
 
 def _stages(out: Path, config):
     from eval import pipeline
-    from eval.figures import make_figures
-    from eval.videos import make_videos
+    from eval.dataset import save_dataset
+    from eval.files import write_json_atomic
+    from eval.models import save_models
+    from eval.report import make_figures, make_videos
 
     times = {}
     start = time.perf_counter()
     dataset = pipeline.record(config)
-    pipeline.save_dataset(out / "demos.npz", dataset)
+    save_dataset(out / "demos.npz", dataset)
     times["record_s"] = time.perf_counter() - start
     t = time.perf_counter()
     fitted = pipeline.fit(dataset, config)
-    pipeline.save_models(out / "models.npz", fitted, config)
+    save_models(out / "models.npz", fitted, config)
     times["fit_s"] = time.perf_counter() - t
     t = time.perf_counter()
     results, samples = pipeline.run_evaluation(dataset, fitted, config)
     pipeline.save_samples(out / "samples.npz", samples)
-    pipeline.write_json_atomic(out / "results.json", results)
+    write_json_atomic(out / "results.json", results)
     times["evaluate_s"] = time.perf_counter() - t
     t = time.perf_counter()
     make_figures(out)
@@ -60,7 +62,7 @@ def main(argv=None):
     os.environ.setdefault("MUJOCO_GL", "egl")
     import envs  # noqa: F401  (chooses the GL backend before MuJoCo is imported)
     from eval.cli import main as cli_main
-    from eval.experiments import Config
+    from eval.config import Config
 
     runs, cli_times = [], []
     for _ in range(args.repeats):

@@ -1,0 +1,46 @@
+"""The configuration of a reproduction: every size, noise level and ridge, stored in results.json."""
+
+from __future__ import annotations
+
+import dataclasses
+
+__all__ = ["Config", "QUICK", "config_dict"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Everything that defines a reproduction; stored in results.json."""
+
+    n_train: int = 200
+    """Training demonstrations (the paper's 200)."""
+    n_test: int = 100
+    """Unobserved mixtures for 4.1's test set and for 4.2."""
+    n_steps: int = 100
+    """Control steps T per trajectory."""
+    n_new_starts: int = 5
+    """Random starts per 4.2 task, besides the demonstrator's."""
+    n_components: int = 6
+    """K, the learners' number of primitives (the demonstrator's is 6)."""
+    lam: float = 1.0
+    """The policy gain λ of eq. 1."""
+    noise_levels: tuple = (0.0, 0.0005, 0.002)
+    """Observation noise standard deviations, in state units; the first is the default."""
+    flat_ridge: float = 1e-6
+    """Ridge on ΦᵀΦ for the flat imitator and behavior cloning, relative to its mean diagonal."""
+    coef_ridge: float = 1e-8
+    """Ridge on the coefficients (A-steps and inference), relative to ΦᵀΦ's mean diagonal:
+    it keeps a demonstration that spent most of its time against a wall determinate."""
+    n_init: int = 4
+    """Initializations of the full learner (the "flat" subspace, then random)."""
+    seed: int = 0
+
+
+QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}
+"""The reduced run of ``--quick``: under a minute, for the tests."""
+
+
+def config_dict(config: Config) -> dict:
+    """The configuration as results.json and models.npz store it (noise levels as a list)."""
+    d = dataclasses.asdict(config)
+    d["noise_levels"] = list(d["noise_levels"])
+    return d

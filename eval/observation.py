@@ -1,0 +1,39 @@
+"""The observation model: what a learner sees of the body's trajectories (noise, actuator taps)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ifc import DemoStats, demo_stats
+
+from . import streams
+from .dataset import DemoDataset
+
+__all__ = ["observe", "response_of", "train_stats", "relative_ridge"]
+
+
+def observe(positions, noise, rng):
+    """Positions as a learner sees them: plus N(0, noise²) per coordinate, (N, T + 1, S)."""
+    if noise == 0:
+        return positions
+    return positions + rng.normal(0.0, noise, positions.shape)
+
+
+def response_of(dataset: DemoDataset):
+    """The body's velocity-response taps recorded with the dataset (eq. 2 with actuator lag)."""
+    return tuple(dataset.meta.get("velocity_response", (1.0,)))
+
+
+def train_stats(train: DemoDataset, noise, level_index, seed, response) -> DemoStats:
+    """Sufficient statistics of the training set as observed at one noise level.
+
+    Its noise is stream ``TRAIN_NOISE`` at ``level_index`` (``streams``).
+    """
+    rng = streams.generator(seed, streams.TRAIN_NOISE, level_index)
+    return demo_stats(None, train.make_features(), train.lam, mask=train.mask, dt=train.dt,
+                      positions=observe(train.positions, noise, rng), response=response)
+
+
+def relative_ridge(stats: DemoStats, rel):
+    """An absolute ridge of ``rel`` times the mean diagonal of the Gram matrices."""
+    return rel * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / stats.n_features

@@ -1,0 +1,10 @@
+"""The paper's experiments 4.1 and 4.2: the protocol, the fits, the two experiments."""
+
+from .experiments import evaluate, evaluate_messages, experiment_4_1, experiment_4_2
+from .fitting import fit_messages, fit_models
+from .protocol import METHODS, N_EXAMPLES, PAPER, Protocol, example_tasks, protocol
+from .samples import Samples, error_key, example_key
+
+__all__ = ["PAPER", "METHODS", "N_EXAMPLES", "Protocol", "protocol", "example_tasks",
+           "fit_models", "fit_messages", "experiment_4_1", "experiment_4_2", "evaluate",
+           "evaluate_messages", "Samples", "error_key", "example_key"]

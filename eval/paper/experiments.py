@@ -1,0 +1,174 @@
+"""The paper's experiments 4.1 and 4.2, with the demonstrator and every imitator on the MuJoCo body.
+
+- 4.1: D learned from 200 demonstrations and their coefficients; the demonstrator and the
+  imitator then run the same coefficients from the same random start.
+- 4.2: D and A learned from trajectories alone. A new mixture is demonstrated once; each
+  method infers it from that one demonstration and reproduces it from the demonstrator's start
+  and from new random starts. Methods: flat imitator, dictionary-from-coefficients (4.1),
+  full dictionary learner, and behavior cloning.
+
+Observation noise (Gaussian, in state units) is added to every recorded position a learner
+sees; the errors are measured against the noise-free demonstrator trajectories.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, match_atoms, mix,
+                 principal_angles)
+
+from .. import streams
+from ..baselines import BehaviorCloning
+from ..config import Config
+from ..dataset import DemoDataset
+from ..observation import observe, relative_ridge, response_of
+from .protocol import METHODS, Protocol, example_tasks, protocol
+from .samples import Samples
+
+__all__ = ["experiment_4_1", "experiment_4_2", "evaluate", "evaluate_messages"]
+
+
+def dictionary_report(true, learned):
+    """A learned dictionary against the demonstrator's: matched atoms and principal angles."""
+    order, cosine, scale = match_atoms(true, learned)
+    return {"matched_order": order.tolist(), "cosine": cosine.tolist(),
+            "scale": scale.tolist(),
+            "principal_angles_deg": np.degrees(principal_angles(true, learned)).tolist()}
+
+
+def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Samples, level,
+                   shown=None):
+    """4.1 at one noise level: the dictionary from coefficients replays every known task.
+
+    ``shown``: training tasks whose reproductions are kept as examples (the default level).
+    """
+    d_coef, d_first = models["from_coefficients"], models["from_coefficients_first_order"]
+    rep_train = body.run_betas(mix(d_coef, train.coefficients), p.train_eval_starts)
+    rep_test = body.run_betas(mix(d_coef, p.test_coefficients), p.test_eval_starts)
+    out = {"train": samples.errors(level, "4.1", "train", reference=p.ref_train.positions,
+                                   reproduction=rep_train.positions),
+           "test": samples.errors(level, "4.1", "test", reference=p.ref_test.positions,
+                                  reproduction=rep_test.positions),
+           "dictionary": dictionary_report(train.dictionary, d_coef)}
+    out["first_order_model"] = {
+        split: samples.errors(level, "4.1", "first_order", split, reference=ref.positions,
+                              reproduction=body.run_betas(mix(d_first, coef),
+                                                          starts).positions)
+        for split, ref, coef, starts in (
+            ("train", p.ref_train, train.coefficients, p.train_eval_starts),
+            ("test", p.ref_test, p.test_coefficients, p.test_eval_starts))}
+    if shown is not None:
+        samples.example("4.1", "imitator", value=rep_train.positions[shown])
+    return out
+
+
+def _inferred_betas(stats, models, config: Config):
+    """Each cost-based method's β for the demonstrations (eqs. 3 and 6): method → (M, F)."""
+    d_coef, d_full = models["from_coefficients"], models["full"]
+    coef_ridge = relative_ridge(stats, config.coef_ridge)
+    return {"flat": flat_betas(stats, relative_ridge(stats, config.flat_ridge)),
+            "from_coefficients": mix(d_coef, infer_coefficients(stats, d_coef, coef_ridge)),
+            "full": mix(d_full, infer_coefficients(stats, d_full, coef_ridge))}
+
+
+def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Samples, config,
+                   level, noise, shown=None):
+    """4.2 at one noise level: every method imitates each task from its one demonstration.
+
+    ``shown``: test tasks whose trajectories and costs are kept as examples.
+    """
+    features, demo = train.make_features(), p.demo
+    n_test, n_new = config.n_test, config.n_new_starts
+    demo_seen = observe(demo.positions, noise,
+                        streams.generator(config.seed, streams.DEMO_NOISE, level))
+    stats = demo_stats(None, features, train.lam, positions=demo_seen, mask=demo.mask,
+                       dt=demo.dt, response=response_of(train))
+    betas = _inferred_betas(stats, models, config)
+    cloner = BehaviorCloning(features, ridge=config.flat_ridge).fit(
+        [Trajectory(demo_seen[i], demo.commands[i], demo.mask[i], demo.dt)
+         for i in range(n_test)])
+    out = {}
+    for method in METHODS:
+        if method == "behavior_cloning":
+            same = body.run_policy(cloner.policy(), p.demo_starts)
+            new = body.run_policy(cloner.policy(np.repeat(np.arange(n_test), n_new)),
+                                  p.new_starts)
+        else:
+            same = body.run_betas(betas[method], p.demo_starts)
+            new = body.run_betas(np.repeat(betas[method], n_new, axis=0), p.new_starts)
+        out[method] = {
+            "same_start": samples.errors(level, "4.2", method, "same_start",
+                                         reference=demo.positions, reproduction=same.positions),
+            "new_start": samples.errors(level, "4.2", method, "new_start",
+                                        reference=p.ref_new.positions,
+                                        reproduction=new.positions)}
+        if shown is not None:
+            samples.example(method, "same_start", value=same.positions[shown])
+            samples.example(method, "new_start", value=new.positions.reshape(
+                n_test, n_new, *new.positions.shape[1:])[shown])
+            if method != "behavior_cloning":
+                samples.example(method, "beta", value=betas[method][shown])
+    out["full"]["fit"] = {
+        "loss": models["loss"], "relative_loss": models["relative_loss"],
+        "n_iter": models["n_iter"],
+        "dictionary": dictionary_report(train.dictionary, models["full"])}
+    return out
+
+
+def evaluate_messages(config: Config) -> int:
+    """How many progress messages ``evaluate`` sends."""
+    return 1 + 2 * len(config.noise_levels)
+
+
+def evaluate(train: DemoDataset, fitted, body, config: Config, progress=None):
+    """Run the imitation protocols of 4.1 and 4.2 on the body, at every noise level.
+
+    Parameters
+    ----------
+    train : DemoDataset
+    fitted : list of dict, from ``fit_models``
+    body : eval.body.Body
+        Runs the demonstrator and the imitators on the MuJoCo body.
+    config : Config
+    progress : callable(str) or None
+
+    Returns
+    -------
+    levels : list of dict
+        One per noise level: ``{"noise", "experiment_4_1", "experiment_4_2"}``.
+    samples : dict of str → ndarray
+        Every per-trajectory error (``samples.error_key``) and, at the default level, the
+        trajectories of ``N_EXAMPLES`` tasks chosen by ``example_tasks``
+        (``samples.example_key``), for the figures and videos.
+    """
+    say = progress or (lambda message: None)
+    if len(fitted) != len(config.noise_levels):
+        raise ValueError(f"fitted: expected {len(config.noise_levels)} noise levels, "
+                         f"got {len(fitted)}")
+    n_test, n_new = config.n_test, config.n_new_starts
+    say("demonstrator: reference trajectories and the 4.2 demonstrations")
+    p = protocol(train, config, body)
+    shown = example_tasks(p.demo.positions)           # 4.2's examples, by their demonstration
+    shown_train = example_tasks(p.ref_train.positions)
+    levels, samples = [], Samples()
+    for level, (noise, models) in enumerate(zip(config.noise_levels, fitted)):
+        default = level == 0
+        say(f"noise {noise:g}: experiment 4.1")
+        exp41 = experiment_4_1(train, models, p, body, samples, level,
+                               shown_train if default else None)
+        say(f"noise {noise:g}: experiment 4.2")
+        exp42 = experiment_4_2(train, models, p, body, samples, config, level, noise,
+                               shown if default else None)
+        levels.append({"noise": noise, "experiment_4_1": exp41, "experiment_4_2": exp42})
+    for path, value in (
+            (("tasks",), shown), (("coefficients",), p.test_coefficients[shown]),
+            (("beta",), p.test_betas[shown]),
+            (("demonstrator", "same_start"), p.demo.positions[shown]),
+            (("demonstrator", "new_start"), p.ref_new.positions.reshape(
+                n_test, n_new, *p.ref_new.positions.shape[1:])[shown]),
+            (("4.1", "tasks"), shown_train),
+            (("4.1", "coefficients"), train.coefficients[shown_train]),
+            (("4.1", "demonstrator"), p.ref_train.positions[shown_train])):
+        samples.example(*path, value=value)
+    return levels, samples.arrays

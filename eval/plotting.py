@@ -1,0 +1,37 @@
+"""The house style of every figure: a headless backend, method labels, panel rows, cosine panels."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")   # headless: no display is needed, and none is the normal case
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["plt", "METHOD_LABELS", "panel_row", "style_cosine_panel", "save_figure"]
+
+METHOD_LABELS = {"flat": "flat imitator", "from_coefficients": "from coefficients (4.1)",
+                 "full": "full learner (4.2)", "behavior_cloning": "behavior cloning"}
+"""Method → its label in the figures and videos."""
+
+
+def panel_row(n, width=6.2, height=4.2):
+    """A figure with one row of ``n`` panels: (fig, list of n axes)."""
+    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False,
+                             constrained_layout=True)
+    return fig, list(axes[0])
+
+
+def style_cosine_panel(ax, ylabel, noise):
+    """Axes of a |cosine| bar panel: [0, 1] with room for the legend above the bars."""
+    ax.set_ylim(0, 1.25)
+    ax.set_yticks(np.linspace(0, 1, 6))
+    ax.set_ylabel(ylabel)
+    ax.set_title(f"observation noise σ = {noise:g}")
+    ax.legend(fontsize=7, loc="upper center", ncol=3)
+
+
+def save_figure(fig, path):
+    """Write ``fig`` to ``path`` as a PNG at the house resolution, and free it."""
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
