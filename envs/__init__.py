@@ -12,20 +12,10 @@ are imported only when used.
 from __future__ import annotations
 
 import importlib
-import os
-import sys
 
+from .gl import choose_backend
 
-def _choose_gl_backend() -> None:
-    """Set MUJOCO_GL=egl on a headless Linux unless the user chose a backend."""
-    if os.environ.get("MUJOCO_GL"):
-        return
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if sys.platform.startswith("linux") and headless:
-        os.environ["MUJOCO_GL"] = "egl"
-
-
-_choose_gl_backend()
+choose_backend()  # before anything imports MuJoCo, which reads MUJOCO_GL once
 
 from gymnasium.envs.registration import register, registry  # noqa: E402 - after MUJOCO_GL
 
@@ -46,7 +36,7 @@ _EXPORTS = {
     "batch_rollout": "envs.demonstrator",
     "batch_policy_rollout": "envs.demonstrator",
     "render_overlay": "envs.render",
-    "gl_status": "envs.render",
+    "gl_status": "envs.gl",
     "write_video": "envs.video",
     "read_video_info": "envs.video",
     "SimulationInstabilityError": "envs.errors",

@@ -12,20 +12,17 @@ in a square image: the pixel of state (x, y) is column x·W, row (1 − y)·H.
 from __future__ import annotations
 
 import copy
-import functools
-import os
-import subprocess
-import sys
 from collections.abc import Iterable, Iterator, Sequence
 
 import mujoco
 import numpy as np
 
-from .errors import RenderingUnavailableError
+from .gl import gl_status  # noqa: F401 - the name tests/conftest.py imports from here
+from .gl import rendering_unavailable
 from .model import build_multi_model
 
 __all__ = ["PRESETS", "TRAIL_COLORS", "SceneRenderer", "cost_image", "render_overlay",
-           "gl_status", "pixel_of"]
+           "pixel_of"]
 
 PRESETS = {
     # bulk video: no shadows, reflections, skybox or multisampling
@@ -107,74 +104,6 @@ def _as_rgba(color) -> np.ndarray:
         raise ValueError(f"colors: expected RGB or RGBA values in [0, 1] or a colour name, "
                          f"got {color!r}")
     return rgba if rgba.size == 4 else np.append(rgba, np.float32(1.0))
-
-
-# ---------------------------------------------------------------- GL backends and errors
-
-def _backend_in_use() -> str:
-    """The MUJOCO_GL value MuJoCo read at import ('' means its default, glfw)."""
-    try:
-        from mujoco.rendering.classic import gl_context
-        return getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))
-    except ImportError:
-        return os.environ.get("MUJOCO_GL", "")
-
-
-_PROBE_CODE = ("import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
-               "r = mujoco.Renderer(m, 8, 8); r.close()")
-
-
-@functools.lru_cache(maxsize=None)
-def _probe_backend(backend: str) -> str:
-    """Try a backend in a fresh interpreter; '' if it renders, else the last error line."""
-    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
-    env["MUJOCO_GL"] = backend
-    try:
-        done = subprocess.run([sys.executable, "-c", _PROBE_CODE], env=env, timeout=60,
-                              capture_output=True, text=True)
-    except (OSError, subprocess.TimeoutExpired) as err:
-        return f"{type(err).__name__}: {err}"
-    if done.returncode == 0:
-        return ""
-    lines = [line for line in done.stderr.strip().splitlines() if line.strip()]
-    return lines[-1] if lines else f"exit code {done.returncode}"
-
-
-def _unavailable(err: BaseException) -> RenderingUnavailableError:
-    """The one error raised when no OpenGL context can be made, with what was tried and the fix."""
-    backend = _backend_in_use() or "glfw"
-    tried = [f"MUJOCO_GL={backend!r} in this process: {type(err).__name__}: {err}"]
-    working = []
-    for other in ("egl", "osmesa", "glfw"):
-        if other != backend:
-            problem = _probe_backend(other)
-            tried.append(f"MUJOCO_GL={other!r} in a subprocess: "
-                         + ("works" if not problem else problem))
-            if not problem:
-                working.append(other)
-    if working:
-        fix = (f"set MUJOCO_GL={working[0]} in the environment before Python starts (MuJoCo "
-               f"reads it once, at import; `import envs` picks egl only when MUJOCO_GL is "
-               f"unset and there is no DISPLAY, and only if it runs before `import mujoco`)")
-    else:
-        fix = ("install a headless OpenGL: EGL with Mesa (Debian/Ubuntu: apt-get install "
-               "libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl, or OSMesa (apt-get install "
-               "libosmesa6) and set MUJOCO_GL=osmesa; or run under a display with "
-               "MUJOCO_GL=glfw")
-    return RenderingUnavailableError(
-        "could not create an OpenGL context to render. Tried:\n  - " + "\n  - ".join(tried)
-        + f"\nFix: {fix}.")
-
-
-@functools.lru_cache(maxsize=1)
-def gl_status() -> tuple[bool, str]:
-    """(True, backend) if this process can render; else (False, the full error message)."""
-    model = mujoco.MjModel.from_xml_string("<mujoco/>")
-    try:
-        mujoco.Renderer(model, 8, 8).close()
-    except Exception as err:  # noqa: BLE001 - any backend failure means "cannot render"
-        return False, str(_unavailable(err))
-    return True, _backend_in_use() or "glfw"
 
 
 # ---------------------------------------------------------------- the renderer
@@ -268,7 +197,7 @@ class SceneRenderer:
                                              max_geom=self._max_geom)
         except Exception as err:  # noqa: BLE001 - re-raised as one clear error
             self._renderer = None
-            raise _unavailable(err) from err
+            raise rendering_unavailable(err) from err
         self._uploaded = self._cost_version  # the new context read the current texture
         return self._renderer
 

@@ -35,7 +35,7 @@ import numpy as np
 from assets import asset_path
 from envs.demonstrator import DemonstratorPolicy, batch_rollout, rollout
 from envs.model import build_multi_model
-from envs.render import gl_status
+from envs.gl import gl_status
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
 

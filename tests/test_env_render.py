@@ -12,6 +12,7 @@ import sys
 import numpy as np
 import pytest
 
+import envs.gl as opengl
 import envs.render as render
 from envs.errors import RenderingUnavailableError
 from envs.render import pixel_of, render_overlay
@@ -131,18 +132,18 @@ def test_fast_preset_turns_off_multisampling_and_shadows(gl):
 
 
 def test_no_backend_gives_one_error_naming_what_was_tried(monkeypatch):
-    monkeypatch.setattr(render, "_backend_in_use", lambda: "egl")
-    monkeypatch.setattr(render, "_probe_backend", lambda backend: f"{backend}: not here")
-    error = render._unavailable(RuntimeError("eglInitialize failed"))
+    monkeypatch.setattr(opengl, "_backend_in_use", lambda: "egl")
+    monkeypatch.setattr(opengl, "_probe_backend", lambda backend: f"{backend}: not here")
+    error = opengl.rendering_unavailable(RuntimeError("eglInitialize failed"))
     assert isinstance(error, RenderingUnavailableError)
     message = str(error)
     for text in ("MUJOCO_GL='egl' in this process: RuntimeError: eglInitialize failed",
                  "MUJOCO_GL='osmesa' in a subprocess: osmesa: not here",
                  "MUJOCO_GL='glfw' in a subprocess", "Fix: install", "libegl1"):
         assert text in message
-    monkeypatch.setattr(render, "_probe_backend", lambda backend: "" if backend == "osmesa"
+    monkeypatch.setattr(opengl, "_probe_backend", lambda backend: "" if backend == "osmesa"
                         else "no")
-    assert "Fix: set MUJOCO_GL=osmesa" in str(render._unavailable(RuntimeError("x")))
+    assert "Fix: set MUJOCO_GL=osmesa" in str(opengl.rendering_unavailable(RuntimeError("x")))
 
 
 @pytest.mark.parametrize("environment, expected", [

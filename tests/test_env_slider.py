@@ -49,7 +49,7 @@ def test_ids_are_registered_once_and_reimport_is_idempotent():
 @pytest.mark.parametrize("env_id", IFC_IDS)
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")  # velocities in m/s
 def test_check_env_passes(env_id):
-    from envs.render import gl_status
+    from envs.gl import gl_status
 
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=not gl_status()[0])
