@@ -19,6 +19,7 @@ import numpy as np
 
 from ifc import GradientPolicy, RBFFeatures, Trajectory, descent_velocity
 
+from .checks import check_count, check_lam
 from .errors import SimulationInstabilityError
 from .multi import MultiSlider
 
@@ -58,13 +59,6 @@ class DemonstratorPolicy(GradientPolicy):
         """(clipped, raw) commands for observation(s) obs (..., 2): both (..., 2)."""
         raw = self.raw(obs)
         return np.clip(raw, self.ctrl_range[:, 0], self.ctrl_range[:, 1]), raw
-
-
-def _check_count(value, name, minimum=1):
-    """value as an int >= minimum, else ValueError naming it."""
-    if isinstance(value, bool) or int(value) != value or value < minimum:
-        raise ValueError(f"{name}: expected an int >= {minimum}, got {value!r}")
-    return int(value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,7 +157,7 @@ def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
     -------
     Rollout
     """
-    n_steps = _check_count(n_steps, "n_steps")
+    n_steps = check_count(n_steps, "n_steps")
     options = {"qpos": qpos} if beta is None else {"qpos": qpos, "beta": beta}
     obs, _ = env.reset(options=options)
     space = env.unwrapped.action_space
@@ -216,9 +210,9 @@ class _Fleet:
 
     def __init__(self, n, *, xml_file, frame_skip, chunk_size, n_threads):
         """Pick the chunking and build one MultiSlider per chunk."""
-        chunk_size = _check_count(chunk_size, "chunk_size")
+        chunk_size = check_count(chunk_size, "chunk_size")
         cpus = os.cpu_count() or 1
-        self.n_threads = cpus if n_threads is None else _check_count(n_threads, "n_threads")
+        self.n_threads = cpus if n_threads is None else check_count(n_threads, "n_threads")
         # equal-size chunks (one compiled model), enough of them to keep the threads busy
         n_chunks = max(math.ceil(n / chunk_size), min(self.n_threads, n // _MIN_CHUNK), 1)
         self.size = math.ceil(n / n_chunks)
@@ -323,10 +317,8 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
                          f"got {betas.shape}")
     if not np.isfinite(betas).all():
         raise ValueError("betas: expected finite values")
-    lam = float(lam)
-    if not math.isfinite(lam) or lam <= 0:
-        raise ValueError(f"lam: expected a finite value > 0, got {lam}")
-    n_steps = _check_count(n_steps, "n_steps")
+    lam = check_lam(lam)
+    n_steps = check_count(n_steps, "n_steps")
     n = len(betas)
     if np.shape(qpos0) != (n, 2):
         raise ValueError(f"qpos0: expected shape ({n}, 2) to match betas, got "
@@ -401,7 +393,7 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
     if not callable(policy):
         raise TypeError(f"policy: expected a callable (N, 2) -> (N, 2), got "
                         f"{type(policy).__name__}")
-    n_steps = _check_count(n_steps, "n_steps")
+    n_steps = check_count(n_steps, "n_steps")
     n = np.shape(qpos0)[0] if np.ndim(qpos0) == 2 else -1
     if n < 1:
         raise ValueError(f"qpos0: expected shape (N, 2) with N >= 1, got {np.shape(qpos0)}")

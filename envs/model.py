@@ -17,6 +17,7 @@ import numpy as np
 
 from assets import asset_path
 
+from .checks import check_count
 from .errors import SimulationInstabilityError
 
 __all__ = ["BODY", "JOINTS", "ACTUATORS", "POSITION_SENSORS", "DIVERGENCE_SLICE", "MassIndex",
@@ -53,13 +54,6 @@ def _resolve(xml_file) -> pathlib.Path:
     return path.resolve()
 
 
-def _check_frame_skip(frame_skip) -> int:
-    """frame_skip as an int >= 1, else ValueError."""
-    if isinstance(frame_skip, bool) or int(frame_skip) != frame_skip or frame_skip < 1:
-        raise ValueError(f"frame_skip: expected an int >= 1, got {frame_skip!r}")
-    return int(frame_skip)
-
-
 def load_spec(xml_file=None, frame_skip: int = 10) -> mujoco.MjSpec:
     """Parse the MJCF; give each joint a position sensor whose history holds one control step.
 
@@ -68,7 +62,7 @@ def load_spec(xml_file=None, frame_skip: int = 10) -> mujoco.MjSpec:
     one that substep's constraints were built from). Sensors missing from the file are added.
     """
     path = _resolve(xml_file)
-    frame_skip = _check_frame_skip(frame_skip)
+    frame_skip = check_count(frame_skip, "frame_skip")
     spec = mujoco.MjSpec.from_file(str(path))
     for joint, name in zip(JOINTS, POSITION_SENSORS):
         sensor = spec.sensor(name)
@@ -270,11 +264,10 @@ def build_multi_model(n: int, xml_file=None, frame_skip: int = 10
     Returns the model and its index; qpos, qvel and ctrl are packed as (n, 2). The cached
     model is shared: copy it (``copy.copy(model)``) before changing any of its fields.
     """
-    if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"n: expected an int >= 1 masses, got {n!r}")
+    n = check_count(n, "n", expected="an int >= 1 masses")
     path = _resolve(xml_file)
-    return _compiled_multi(int(n), str(path), path.stat().st_mtime_ns,
-                           _check_frame_skip(frame_skip))
+    return _compiled_multi(n, str(path), path.stat().st_mtime_ns,
+                           check_count(frame_skip, "frame_skip"))
 
 
 def raise_if_unstable(model: mujoco.MjModel, data: mujoco.MjData, dofs_per_mass: int = 2):

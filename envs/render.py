@@ -17,6 +17,7 @@ from collections.abc import Iterable, Iterator, Sequence
 import mujoco
 import numpy as np
 
+from .checks import check_count
 from .gl import gl_status  # noqa: F401 - the name tests/conftest.py imports from here
 from .gl import rendering_unavailable
 from .model import build_multi_model
@@ -126,9 +127,8 @@ class SceneRenderer:
 
     def __init__(self, model, *, width=480, height=480, visual="fast", camera="top_down"):
         """Validate and store; no GL context is made until the first frame."""
-        for name, value in (("width", width), ("height", height)):
-            if isinstance(value, bool) or int(value) != value or value < 1:
-                raise ValueError(f"{name}: expected a positive int (pixels), got {value!r}")
+        width = check_count(width, "width", expected="a positive int (pixels)")
+        height = check_count(height, "height", expected="a positive int (pixels)")
         if visual not in PRESETS:
             raise ValueError(f"visual: expected one of {sorted(PRESETS)}, got {visual!r}")
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:

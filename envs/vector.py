@@ -21,6 +21,7 @@ from gymnasium.vector.utils import batch_space
 
 from ifc import RBFFeatures
 
+from .checks import check_count
 from .multi import MultiSlider
 from .options import KEEP_TASK, parse_reset_options
 
@@ -60,9 +61,8 @@ class SliderVectorEnv(VectorEnv):
             raise ValueError(f"render_mode: SliderVectorEnv does not render (got "
                              f"{render_mode!r}); render recorded positions with "
                              f"envs.render_overlay, or use SliderEnv(render_mode='rgb_array')")
-        for name, value in (("num_envs", num_envs), ("max_episode_steps", max_episode_steps)):
-            if isinstance(value, bool) or int(value) != value or value < 1:
-                raise ValueError(f"{name}: expected an int >= 1, got {value!r}")
+        num_envs = check_count(num_envs, "num_envs")
+        max_episode_steps = check_count(max_episode_steps, "max_episode_steps")
         alpha = float(alpha)
         if not math.isfinite(alpha) or alpha < 0:
             raise ValueError(f"alpha: expected a finite value >= 0, got {alpha}")
