@@ -29,12 +29,12 @@ if SLIDER_ID not in registry:  # idempotent: re-imports and reloads register not
 _EXPORTS = {
     "SliderEnv": "envs.slider",
     "SliderVectorEnv": "envs.vector",
-    "DemonstratorPolicy": "envs.demonstrator",
-    "Rollout": "envs.demonstrator",
-    "BatchRollout": "envs.demonstrator",
-    "rollout": "envs.demonstrator",
-    "batch_rollout": "envs.demonstrator",
-    "batch_policy_rollout": "envs.demonstrator",
+    "DemonstratorPolicy": "envs.policy",
+    "Rollout": "envs.rollout",
+    "BatchRollout": "envs.rollout",
+    "rollout": "envs.rollout",
+    "batch_rollout": "envs.batch",
+    "batch_policy_rollout": "envs.batch",
     "render_overlay": "envs.render",
     "gl_status": "envs.gl",
     "write_video": "envs.video",
@@ -43,13 +43,16 @@ _EXPORTS = {
     "RenderingUnavailableError": "envs.errors",
 }
 
+_RENAMED = {"BatchRollout": "Rollout"}
+"""Former names still exported: one ``Rollout`` now records one trajectory or N."""
+
 __all__ = ["SLIDER_ID", *_EXPORTS]
 
 
 def __getattr__(name):
     """Import the public names lazily, so ``import envs`` alone does not import MuJoCo."""
     if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
+        return getattr(importlib.import_module(_EXPORTS[name]), _RENAMED.get(name, name))
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
 
 

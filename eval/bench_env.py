@@ -33,9 +33,11 @@ import mujoco
 import numpy as np
 
 from assets import asset_path
-from envs.demonstrator import DemonstratorPolicy, batch_rollout, rollout
-from envs.model import build_multi_model
+from envs.batch import batch_rollout
 from envs.gl import gl_status
+from envs.model import build_multi_model
+from envs.policy import DemonstratorPolicy
+from envs.rollout import rollout
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
 

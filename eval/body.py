@@ -54,12 +54,12 @@ class Body:
 
     def run_betas(self, betas, starts):
         """The descent policies −λ J(q)ᵀ β_i from starts (N, 2): an envs BatchRollout."""
-        from envs.demonstrator import batch_rollout
+        from envs.batch import batch_rollout
         return batch_rollout(betas, starts, self.n_steps, lam=self.lam, features=self.features)
 
     def run_policy(self, policy, starts):
         """Any batched policy q (N, 2) → command (N, 2) from starts (N, 2): a BatchRollout."""
-        from envs.demonstrator import batch_policy_rollout
+        from envs.batch import batch_policy_rollout
         return batch_policy_rollout(policy, starts, self.n_steps)
 
     @property

@@ -6,8 +6,9 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from assets import asset_path
-from envs.demonstrator import (BatchRollout, DemonstratorPolicy, batch_policy_rollout,
-                               batch_rollout, rollout)
+from envs.batch import batch_policy_rollout, batch_rollout
+from envs.policy import DemonstratorPolicy
+from envs.rollout import Rollout, rollout
 from envs.errors import SimulationInstabilityError
 from envs.multi import MultiSlider
 from envs.slider import SliderEnv
@@ -39,7 +40,7 @@ def singles(tasks):
 def test_batch_matches_the_single_env(tasks, singles):
     betas, starts = tasks
     batch = batch_rollout(betas, starts, N_STEPS, lam=1.5)
-    assert isinstance(batch, BatchRollout) and len(batch) == len(betas)
+    assert isinstance(batch, Rollout) and len(batch) == len(betas)
     for i, single in enumerate(singles):
         np.testing.assert_allclose(batch.positions[i], single.positions, rtol=0, atol=1e-12)
         np.testing.assert_allclose(batch.commands[i], single.commands, rtol=0, atol=1e-12)

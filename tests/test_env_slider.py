@@ -14,7 +14,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from assets import asset_path
-from envs.demonstrator import DemonstratorPolicy, rollout
+from envs.policy import DemonstratorPolicy
+from envs.rollout import rollout
 from envs.errors import SimulationInstabilityError
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix

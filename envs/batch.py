@@ -1,192 +1,30 @@
-"""The demonstrator of equation 1 driving the MuJoCo slider: one rollout, or hundreds at once.
+"""Closed-loop rollouts of N masses at once, in multi-mass models stepped on threads.
 
-``DemonstratorPolicy`` maps an observation q to the command −λ J(q)ᵀ β clipped to the actuator
-range. ``rollout`` records one trajectory through a gymnasium env; ``batch_rollout`` records N
-of them in multi-mass models (``envs.multi.MultiSlider``), computing all N commands with one
-vectorised Jacobian per control step. Both give the same trajectories (to rounding). The
-imitators use the same functions with their learned β; ``batch_policy_rollout`` runs any
-other batched policy q (N, 2) -> command (N, 2) the same way.
+``batch_rollout`` runs N demonstrators (or imitators) −λ J(q)ᵀ β_i, computing all N
+commands with one vectorised Jacobian per control step; ``batch_policy_rollout`` runs any
+batched policy q (N, 2) -> command (N, 2) the same way. Both give, to rounding, the
+trajectories ``envs.rollout`` records one at a time through the gymnasium env, in the same
+``Rollout`` record (B = (N,)).
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import dataclasses
 import math
 import os
 
 import numpy as np
 
-from ifc import GradientPolicy, RBFFeatures, Trajectory, descent_velocity
+from ifc import RBFFeatures, descent_velocity
 
 from .checks import check_count, check_lam
 from .errors import SimulationInstabilityError
 from .multi import MultiSlider
+from .rollout import Rollout, clipped_steps
 
-__all__ = ["DemonstratorPolicy", "Rollout", "BatchRollout", "rollout", "batch_rollout",
-           "batch_policy_rollout"]
+__all__ = ["batch_rollout", "batch_policy_rollout"]
 
 _MIN_CHUNK = 32  # below this many masses per model, splitting across threads does not pay
-
-
-class DemonstratorPolicy(GradientPolicy):
-    """The demonstrator's policy: observation q (2,) -> −λ J(q)ᵀ β clipped to ctrl_range.
-
-    Parameters
-    ----------
-    features : ifc.RBFFeatures
-    beta : array of shape (F,)
-        The task.
-    lam : float, > 0
-        λ of equation 1.
-    ctrl_range : array of shape (2, 2)
-        [[lo, hi]] per actuator (``SliderEnv.ctrl_range``), m/s.
-    """
-
-    def __init__(self, features, beta, lam, ctrl_range):
-        """Validate and store (see the class docstring); ctrl_range is required."""
-        if ctrl_range is None:
-            raise ValueError("ctrl_range: expected the actuator ranges, shape (2, 2), got None")
-        super().__init__(features, beta, lam, ctrl_range)
-
-    @classmethod
-    def for_env(cls, env, beta, lam):
-        """The policy with the features and actuator ranges of a SliderEnv (or wrapper)."""
-        base = env.unwrapped
-        return cls(base.features, beta, lam, base.ctrl_range)
-
-    def command(self, obs):
-        """(clipped, raw) commands for observation(s) obs (..., 2): both (..., 2)."""
-        raw = self.raw(obs)
-        return np.clip(raw, self.ctrl_range[:, 0], self.ctrl_range[:, 1]), raw
-
-
-@dataclasses.dataclass(frozen=True)
-class Rollout:
-    """One recorded trajectory through a gymnasium env, with what the policy asked for."""
-
-    positions: np.ndarray
-    """States q_0..q_T, (T + 1, 2)."""
-    commands: np.ndarray
-    """Commands applied (the action clipped to ctrlrange), (T, 2)."""
-    raw_commands: np.ndarray
-    """Commands before clipping (−λ J(q)ᵀ β for the demonstrator), (T, 2)."""
-    limit: np.ndarray
-    """A joint limit was active during the step, bool (T,)."""
-    clipped: np.ndarray
-    """The command was clipped, bool (T,)."""
-    rewards: np.ndarray
-    """Env rewards, (T,)."""
-    dt: float
-    """Control period, s."""
-
-    @property
-    def mask(self) -> np.ndarray:
-        """Transitions equation 1 cannot explain: limit | clipped, bool (T,)."""
-        return self.limit | self.clipped
-
-    def trajectory(self) -> Trajectory:
-        """As an ``ifc.Trajectory`` (positions, applied commands, mask, dt)."""
-        return Trajectory(self.positions, self.commands, self.mask, self.dt)
-
-
-@dataclasses.dataclass(frozen=True)
-class BatchRollout:
-    """N trajectories of T control steps from ``batch_rollout``."""
-
-    positions: np.ndarray
-    """States, (N, T + 1, 2)."""
-    commands: np.ndarray
-    """Commands applied (clipped to ctrlrange), (N, T, 2)."""
-    raw_commands: np.ndarray
-    """Commands −λ J(q)ᵀ β before clipping, (N, T, 2)."""
-    limit: np.ndarray
-    """Some joint limit was active during the step, bool (N, T)."""
-    clipped: np.ndarray
-    """The command was clipped, bool (N, T)."""
-    dt: float
-    """Control period, s."""
-
-    def __post_init__(self):
-        """Check that every field's shape matches positions (N, T + 1, 2)."""
-        n, t1, s = self.positions.shape
-        for name, shape in (("commands", (n, t1 - 1, s)), ("raw_commands", (n, t1 - 1, s)),
-                            ("limit", (n, t1 - 1)), ("clipped", (n, t1 - 1))):
-            if getattr(self, name).shape != shape:
-                raise ValueError(f"{name}: expected shape {shape} to match positions "
-                                 f"{self.positions.shape}, got {getattr(self, name).shape}")
-
-    @property
-    def mask(self) -> np.ndarray:
-        """Transitions equation 1 cannot explain: limit | clipped, bool (N, T)."""
-        return self.limit | self.clipped
-
-    def __len__(self) -> int:
-        """N, the number of trajectories."""
-        return self.positions.shape[0]
-
-    def trajectory(self, i: int) -> Trajectory:
-        """Trajectory i as an ``ifc.Trajectory``."""
-        return Trajectory(self.positions[i], self.commands[i], self.mask[i], self.dt)
-
-    def trajectories(self) -> list[Trajectory]:
-        """All N trajectories as ``ifc.Trajectory`` objects."""
-        mask = self.mask
-        return [Trajectory(p, c, m, self.dt) for p, c, m in
-                zip(self.positions, self.commands, mask)]
-
-
-def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
-    """Reset ``env`` at ``qpos`` and run ``policy`` for ``n_steps`` control steps.
-
-    Parameters
-    ----------
-    env : gymnasium.Env
-        A SliderEnv, possibly wrapped; its episode must last ``n_steps`` (TimeLimit!).
-    policy : callable obs (2,) -> action (2,)
-        E.g. DemonstratorPolicy; if it has ``command(obs) -> (clipped, raw)``, the raw
-        command is recorded too.
-    qpos : array of shape (2,)
-        Start position, inside the state space.
-    n_steps : int
-        T, the number of control steps.
-    beta : array of shape (F,), optional
-        Task the rewards measure (a reset option); None keeps the env's current task.
-
-    Returns
-    -------
-    Rollout
-    """
-    n_steps = check_count(n_steps, "n_steps")
-    options = {"qpos": qpos} if beta is None else {"qpos": qpos, "beta": beta}
-    obs, _ = env.reset(options=options)
-    space = env.unwrapped.action_space
-    positions = np.empty((n_steps + 1, 2))
-    commands = np.empty((n_steps, 2))
-    raw_commands = np.empty((n_steps, 2))
-    limit = np.empty(n_steps, dtype=bool)
-    rewards = np.empty(n_steps)
-    positions[0] = obs
-    command = getattr(policy, "command", None)
-    for t in range(n_steps):
-        if command is not None:
-            action, raw = command(obs)
-        else:
-            action = raw = np.asarray(policy(obs), dtype=float)
-        obs, reward, terminated, truncated, info = env.step(action)
-        positions[t + 1] = obs
-        commands[t] = np.clip(action, space.low, space.high)
-        raw_commands[t] = raw
-        limit[t] = bool(np.any(info["limit_active"]))
-        rewards[t] = reward
-        if (terminated or truncated) and t < n_steps - 1:
-            raise RuntimeError(f"rollout: the env ended the episode after {t + 1} of "
-                               f"{n_steps} steps (terminated={terminated}, truncated="
-                               f"{truncated}); make it with max_episode_steps >= {n_steps} "
-                               f"or pass env.unwrapped")
-    clipped = np.any(raw_commands != commands, axis=1)
-    return Rollout(positions, commands, raw_commands, limit, clipped, rewards,
-                   float(env.unwrapped.dt))
 
 
 def _check_starts(qpos0, n, low, high):
@@ -271,7 +109,7 @@ class _Fleet:
 
 def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
                   frame_skip: int = 10, xml_file=None, chunk_size: int = 256,
-                  n_threads: int | None = None) -> BatchRollout:
+                  n_threads: int | None = None) -> Rollout:
     """Run N demonstrators (or imitators) −λ J(q)ᵀ β_i at once in multi-mass models.
 
     The N masses are split into chunks of at most ``chunk_size`` masses, one MjModel each
@@ -303,7 +141,8 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
 
     Returns
     -------
-    BatchRollout
+    Rollout
+        N trajectories (B = (N,)), without rewards.
 
     Raises
     ------
@@ -341,9 +180,9 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
 
     with fleet:
         fleet.run(work)
-    clipped = np.any(raw_commands != commands, axis=2)
-    return BatchRollout(positions[:n], commands[:n], raw_commands[:n], limit[:n],
-                        clipped[:n], fleet.dt)
+    clipped = clipped_steps(raw_commands, commands)
+    return Rollout(positions[:n], commands[:n], raw_commands[:n], limit[:n], clipped[:n],
+                   fleet.dt)
 
 
 def _run_chunk(sim, features, betas, qpos0, lam, positions, commands, raw_commands, limit):
@@ -362,7 +201,7 @@ def _run_chunk(sim, features, betas, qpos0, lam, positions, commands, raw_comman
 
 
 def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, xml_file=None,
-                         chunk_size: int = 256, n_threads: int | None = None) -> BatchRollout:
+                         chunk_size: int = 256, n_threads: int | None = None) -> Rollout:
     """Run one batched policy on N masses in lockstep: policy(q (N, 2)) -> commands (N, 2).
 
     Row i of the policy's output drives mass i (row i of ``qpos0``); the policy sees all N
@@ -381,7 +220,8 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
 
     Returns
     -------
-    BatchRollout
+    Rollout
+        N trajectories (B = (N,)), without rewards.
 
     Raises
     ------
@@ -407,9 +247,9 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
     limit = np.empty((fleet.padded, n_steps), dtype=bool)
     with fleet:
         _lockstep(fleet, policy, n, qpos_p, positions, commands, raw_commands, limit)
-    clipped = np.any(raw_commands != commands, axis=2)
-    return BatchRollout(positions[:n], commands[:n], raw_commands[:n], limit[:n],
-                        clipped[:n], fleet.dt)
+    clipped = clipped_steps(raw_commands, commands)
+    return Rollout(positions[:n], commands[:n], raw_commands[:n], limit[:n], clipped[:n],
+                   fleet.dt)
 
 
 def _lockstep(fleet, policy, n, qpos_p, positions, commands, raw_commands, limit):
