@@ -35,7 +35,7 @@ _EXPORTS = {
     "rollout": "envs.rollout",
     "batch_rollout": "envs.batch",
     "batch_policy_rollout": "envs.batch",
-    "render_overlay": "envs.render",
+    "render_overlay": "envs.overlay",
     "gl_status": "envs.gl",
     "write_video": "envs.video",
     "read_video_info": "envs.video",

@@ -1,4 +1,4 @@
-"""``DemonstratorPolicy``: the demonstrator of eq. 1, −λ J(q)ᵀ β clipped to the actuator range."""
+"""``DemonstratorPolicy``: the demonstrator of eq. 1, its command −λ J(q)ᵀ β clipped to ctrlrange."""
 
 from __future__ import annotations
 

@@ -46,7 +46,7 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
 
     Returns the list of paths written.
     """
-    from envs.render import render_overlay
+    from envs.overlay import render_overlay
     from envs.video import write_video
 
     res = ResultsDir(results_dir)

@@ -15,7 +15,8 @@ import pytest
 import envs.gl as opengl
 import envs.render as render
 from envs.errors import RenderingUnavailableError
-from envs.render import pixel_of, render_overlay
+from envs.overlay import render_overlay
+from envs.render import pixel_of
 from envs.slider import SliderEnv
 
 SIZE = 160

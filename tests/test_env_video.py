@@ -7,7 +7,7 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from envs.render import render_overlay
+from envs.overlay import render_overlay
 from envs.video import read_video_info, write_video
 
 
