@@ -39,6 +39,7 @@ _EXPORTS = {
     "gl_status": "envs.gl",
     "write_video": "envs.video",
     "read_video_info": "envs.video",
+    "velocity_response": "envs.model",
     "SimulationInstabilityError": "envs.errors",
     "RenderingUnavailableError": "envs.errors",
 }

@@ -4,6 +4,7 @@ Both builds start from the same file, so every mass has the same physics. The N-
 attaches N copies of the ``mass`` body (with its joints, actuators and limit sensors) under
 the prefixes ``mass0/`` ... ``mass{N-1}/``; contacts are disabled in the MJCF, so the masses
 never interact and each one follows exactly the trajectory it would follow alone.
+``velocity_response`` measures, on the one-mass model, how the servo turns commands into motion.
 """
 
 from __future__ import annotations
@@ -18,10 +19,9 @@ import numpy as np
 from assets import asset_path
 
 from .checks import check_count
-from .errors import SimulationInstabilityError
 
-__all__ = ["BODY", "JOINTS", "ACTUATORS", "POSITION_SENSORS", "DIVERGENCE_SLICE", "MassIndex",
-           "load_spec", "build_model", "build_multi_model", "multi_prefix", "raise_if_unstable"]
+__all__ = ["BODY", "JOINTS", "ACTUATORS", "POSITION_SENSORS", "MassIndex", "load_spec",
+           "build_model", "build_multi_model", "multi_prefix", "velocity_response"]
 
 BODY = "mass"
 """Name of the moving body (and of its geom) in the MJCF."""
@@ -32,12 +32,6 @@ ACTUATORS = ("vel_x", "vel_y")
 POSITION_SENSORS = ("pos_x", "pos_y")
 """jointpos sensors, one per joint, whose history keeps the position at every substep."""
 
-_DIVERGENCE = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-               mujoco.mjtWarning.mjWARN_BADQACC)
-DIVERGENCE_SLICE = slice(int(_DIVERGENCE[0]), int(_DIVERGENCE[-1]) + 1)
-"""The divergence counters in ``data.warning.number`` (bad qpos, qvel, qacc: consecutive)."""
-if [int(w) for w in _DIVERGENCE] != list(range(DIVERGENCE_SLICE.start, DIVERGENCE_SLICE.stop)):
-    raise ImportError("envs.model: MuJoCo's mjtWarning order changed; update DIVERGENCE_SLICE")
 _PROBE = 1.0e9  # history probe values, far from any sensor reading
 
 
@@ -270,22 +264,26 @@ def build_multi_model(n: int, xml_file=None, frame_skip: int = 10
                            check_count(frame_skip, "frame_skip"))
 
 
-def raise_if_unstable(model: mujoco.MjModel, data: mujoco.MjData, dofs_per_mass: int = 2):
-    """Raise SimulationInstabilityError if MuJoCo flagged divergence or the state is non-finite."""
-    counts = data.warning.number
-    flagged = [w for w in _DIVERGENCE if counts[w]]
-    finite = np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()
-    if not flagged and finite:
-        return
-    if flagged:
-        what = "; ".join(
-            f"{w.name} x{counts[w]} (dof {data.warning[w].lastinfo}, "
-            f"mass {data.warning[w].lastinfo // dofs_per_mass})" for w in flagged)
-        detail = f"MuJoCo flagged {what} and reset the state"
-    else:
-        detail = "the state (qpos/qvel) became non-finite"
-    raise SimulationInstabilityError(
-        f"simulation unstable at t={data.time:.4f} s: {detail}. The last control step is "
-        f"invalid and was not recorded. Check the MJCF (timestep={model.opt.timestep}, "
-        f"integrator={mujoco.mjtIntegrator(model.opt.integrator).name}, actuator kv vs. mass): "
-        f"the shipped slider.xml is stable for every command in ctrlrange.")
+@functools.lru_cache(maxsize=4)
+def velocity_response(frame_skip=10, max_taps=20, tol=1e-10):
+    """Taps h_k of the slider's velocity response: realized velocity Σ_k h_k u_{t−k}.
+
+    Measured on the MuJoCo model from an impulse: a unit command for one control step from
+    rest, then zero, away from the walls. The servo is linear, so the taps describe every
+    command sequence; they stop once the rest of the response is below ``tol``.
+    """
+    model, index = build_model(frame_skip=frame_skip)
+    data = mujoco.MjData(model)
+    axis = index.qpos[0, 0]
+    data.qpos[index.qpos[0]] = 0.5
+    mujoco.mj_forward(model, data)
+    dt = model.opt.timestep * frame_skip
+    taps = []
+    for t in range(max_taps):
+        data.ctrl[index.ctrl[0]] = (1.0 if t == 0 else 0.0, 0.0)
+        before = data.qpos[axis]
+        mujoco.mj_step(model, data, nstep=frame_skip)
+        taps.append((data.qpos[axis] - before) / dt)
+        if t > 0 and abs(1.0 - sum(taps)) < tol:
+            break
+    return tuple(taps)

@@ -10,7 +10,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .model import DIVERGENCE_SLICE, JOINTS, build_multi_model, multi_prefix, raise_if_unstable
+from .model import JOINTS, build_multi_model, multi_prefix
+from .stability import DIVERGENCE_SLICE, raise_if_unstable
 
 __all__ = ["MultiSlider"]
 

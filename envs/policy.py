@@ -1,4 +1,4 @@
-"""``DemonstratorPolicy``: the demonstrator of eq. 1, its command −λ J(q)ᵀ β clipped to ctrlrange."""
+"""``DemonstratorPolicy``: the demonstrator of eq. 1, −λ J(q)ᵀ β clipped to the actuator range."""
 
 from __future__ import annotations
 

@@ -11,8 +11,9 @@ from gymnasium import spaces
 
 from ifc import RBFFeatures
 
-from .model import ACTUATORS, DIVERGENCE_SLICE, JOINTS, build_model, raise_if_unstable
+from .model import ACTUATORS, JOINTS, build_model
 from .options import KEEP_TASK, parse_reset_options
+from .stability import DIVERGENCE_SLICE, raise_if_unstable
 
 __all__ = ["SliderEnv"]
 

@@ -2,39 +2,11 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
+from envs.model import velocity_response
+
 __all__ = ["Body", "velocity_response"]
-
-
-@functools.lru_cache(maxsize=4)
-def velocity_response(frame_skip=10, max_taps=20, tol=1e-10):
-    """Taps h_k of the slider's velocity response: realized velocity Σ_k h_k u_{t−k}.
-
-    Measured on the MuJoCo model from an impulse: a unit command for one control step from
-    rest, then zero, away from the walls. The servo is linear, so the taps describe every
-    command sequence; they stop once the rest of the response is below ``tol``.
-    """
-    import mujoco
-
-    from envs.model import build_model
-    model, index = build_model(frame_skip=frame_skip)
-    data = mujoco.MjData(model)
-    axis = index.qpos[0, 0]
-    data.qpos[index.qpos[0]] = 0.5
-    mujoco.mj_forward(model, data)
-    dt = model.opt.timestep * frame_skip
-    taps = []
-    for t in range(max_taps):
-        data.ctrl[index.ctrl[0]] = (1.0 if t == 0 else 0.0, 0.0)
-        before = data.qpos[axis]
-        mujoco.mj_step(model, data, nstep=frame_skip)
-        taps.append((data.qpos[axis] - before) / dt)
-        if t > 0 and abs(1.0 - sum(taps)) < tol:
-            break
-    return tuple(taps)
 
 
 class Body:
