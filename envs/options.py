@@ -10,14 +10,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ifc import mix
+from .task import KEEP_TASK, TASK_KEYS, task_from_options
 
-__all__ = ["KEEP_TASK", "TASK_KEYS", "parse_reset_options"]
+__all__ = ["parse_reset_options"]
 
-KEEP_TASK = object()
-"""Returned as the task when the options do not mention one: the current task stays."""
-
-TASK_KEYS = ("beta", "dictionary", "coefficients")
 _KEYS = ("qpos", *TASK_KEYS)
 
 
@@ -53,7 +49,7 @@ def parse_reset_options(options, *, features, low, high, n=None, extra_keys=()):
     qpos = options.get("qpos")
     if qpos is not None:
         qpos = _start(qpos, low, high, n)
-    return qpos, _task(options, features, n)
+    return qpos, task_from_options(options, features, n)
 
 
 def _start(qpos, low, high, n):
@@ -75,47 +71,3 @@ def _start(qpos, low, high, n):
                          f"[{low.tolist()}, {high.tolist()}] (the joint ranges), got "
                          f"{np.round(bad, 6).tolist()}")
     return qpos
-
-
-def _task(options, features, n):
-    """The task the options give: β, D a, None (clear) or KEEP_TASK."""
-    given = [k for k in TASK_KEYS if k in options]
-    if not given:
-        return KEEP_TASK
-    if "beta" in given:
-        if len(given) > 1:
-            raise ValueError(f"options: give either 'beta' or 'dictionary' with "
-                             f"'coefficients', not {given}")
-        beta = options["beta"]
-        if beta is None:
-            return None
-        return _finite_array(beta, "options['beta']", features.n_features, n, "F")
-    if len(given) != 2:
-        missing = sorted(set(TASK_KEYS[1:]) - set(given))
-        raise ValueError(f"options: 'dictionary' and 'coefficients' go together; "
-                         f"missing {missing}")
-    dictionary = np.asarray(options["dictionary"], dtype=np.float64)
-    if dictionary.ndim != 2 or dictionary.shape[0] != features.n_features:
-        raise ValueError(f"options['dictionary']: expected shape ({features.n_features}, K), "
-                         f"got {dictionary.shape}")
-    coefficients = _finite_array(options["coefficients"], "options['coefficients']",
-                                 dictionary.shape[1], n, "K")
-    if not np.all(np.isfinite(dictionary)):
-        raise ValueError("options['dictionary']: expected finite values")
-    return mix(dictionary, coefficients)
-
-
-def _finite_array(value, name, width, n, letter):
-    """value as finite (width,) — or for N masses (N, width), broadcast — else ValueError."""
-    try:
-        array = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{name}: expected numbers, got {value!r}") from err
-    shapes = [(width,)] if n is None else [(width,), (n, width)]
-    if array.shape not in shapes:
-        expected = " or ".join(str(s) for s in shapes)
-        raise ValueError(f"{name}: expected shape {expected} ({letter} = {width}), "
-                         f"got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name}: expected finite values, got non-finite entries")
-    return array if n is None else np.broadcast_to(array, (n, width)).copy()

@@ -11,7 +11,8 @@ import numpy as np
 from ifc import RBFFeatures
 
 from .model import build_multi_model
-from .render import SceneRenderer, cost_image
+from .render import SceneRenderer
+from .task import cost_image
 
 __all__ = ["TRAIL_COLORS", "render_overlay"]
 

@@ -17,10 +17,9 @@ import mujoco
 import numpy as np
 
 from .checks import check_count
-from .gl import gl_status  # noqa: F401 - the name tests/conftest.py imports from here
-from .gl import rendering_unavailable
+from .gl import gl_status, rendering_unavailable  # noqa: F401 - conftest imports gl_status here
 
-__all__ = ["PRESETS", "SceneRenderer", "cost_image", "pixel_of"]
+__all__ = ["PRESETS", "SceneRenderer", "pixel_of"]
 
 PRESETS = {
     # bulk video: no shadows, reflections, skybox or multisampling
@@ -48,16 +47,6 @@ def pixel_of(q, width: int, height: int) -> np.ndarray:
     """Pixel (column, row) of states q (..., 2) in [0, 1]² in a top-down frame: (..., 2) float."""
     q = np.asarray(q, dtype=float)
     return np.stack([q[..., 0] * width, (1.0 - q[..., 1]) * height], axis=-1)
-
-
-def cost_image(features, beta, low, high, width: int, height: int) -> np.ndarray:
-    """f(q) = φ(q)ᵀβ at the pixel centres of an image of the box: (height, width), top row 1st."""
-    low = np.asarray(low, dtype=float)
-    high = np.asarray(high, dtype=float)
-    xs = low[0] + (np.arange(width) + 0.5) / width * (high[0] - low[0])
-    ys = high[1] - (np.arange(height) + 0.5) / height * (high[1] - low[1])
-    qx, qy = np.meshgrid(xs, ys, indexing="xy")
-    return features.phi(np.stack([qx, qy], axis=-1)) @ np.asarray(beta, dtype=float)
 
 
 def _resample(grid, height, width):

@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from ifc import RBFFeatures
-
 from .model import ACTUATORS, JOINTS, build_model
-from .options import KEEP_TASK, parse_reset_options
+from .options import parse_reset_options
+from .render import SceneRenderer
 from .stability import DIVERGENCE_SLICE, raise_if_unstable
+from .task import KEEP_TASK, CostTask
 
 __all__ = ["SliderEnv"]
 
@@ -117,13 +117,7 @@ class SliderEnv(gymnasium.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode: expected None or one of "
                              f"{self.metadata['render_modes']}, got {render_mode!r}")
-        alpha = float(alpha)
-        if not math.isfinite(alpha) or alpha < 0:
-            raise ValueError(f"alpha: expected a finite value >= 0, got {alpha}")
-        features = RBFFeatures() if features is None else features
-        if getattr(features, "n_states", None) != len(JOINTS):
-            raise ValueError(f"features: expected ifc features over {len(JOINTS)} states "
-                             f"(e.g. ifc.RBFFeatures()), got {features!r}")
+        self._task = CostTask(features, alpha)  # validates features and alpha
         self.model, self._index = build_model(xml_file, frame_skip)
         if self.model.nq != 2 or self.model.nu != 2:
             raise ValueError(f"xml_file: expected one mass (nq = nu = 2), got nq = "
@@ -133,8 +127,6 @@ class SliderEnv(gymnasium.Env):
                              f"in that order")
         self.data = mujoco.MjData(self.model)
         self.frame_skip = int(frame_skip)
-        self.features = features
-        self.alpha = alpha
         self.dt = float(self.model.opt.timestep) * self.frame_skip
         fps = 1.0 / self.dt
         self.metadata = {**self.metadata,
@@ -153,22 +145,29 @@ class SliderEnv(gymnasium.Env):
         self._no_divergence = self._divergence.tobytes()
         self._ctrl, self._qpos = self.data.ctrl, self.data.qpos  # views, for the step loop
         self._limit_bounds = _limit_bounds(self._index)
-        self._beta = None
         self._q = [0.0, 0.0]  # last position, as floats (for the velocity term)
 
         self.render_mode = render_mode
         self._scene = None
         self._trail = None
-        if render_mode is not None:
-            from .render import SceneRenderer  # validates width, height, camera, visual
-
+        if render_mode is not None:  # SceneRenderer validates width, height, camera, visual
             self._scene = SceneRenderer(self.model, width=width, height=height,
                                         visual=visual, camera=camera)
 
     @property
+    def features(self):
+        """The features φ of the task's cost (``ifc.RBFFeatures``)."""
+        return self._task.features
+
+    @property
+    def alpha(self) -> float:
+        """α, the weight of the velocity penalty in the reward (s²/m²)."""
+        return self._task.alpha
+
+    @property
     def beta(self):
         """The current task's β, shape (F,), a copy; None without a task."""
-        return None if self._beta is None else self._beta.copy()
+        return self._task.beta
 
     @property
     def ctrl_range(self) -> np.ndarray:
@@ -177,9 +176,7 @@ class SliderEnv(gymnasium.Env):
 
     def cost(self, q) -> np.ndarray:
         """f(q) = φ(q)ᵀβ of the current task: (..., 2) -> (...); ValueError without a task."""
-        if self._beta is None:
-            raise ValueError("cost: no task set; pass options={'beta': ...} to reset()")
-        return self.features.phi(q) @ self._beta
+        return self._task.cost(q)
 
     def reset(self, *, seed=None, options=None):
         """Start an episode at options['qpos'] (or at random) with an optional new task."""
@@ -196,23 +193,14 @@ class SliderEnv(gymnasium.Env):
         self._q = self.data.qpos.tolist()
         if self._scene is not None:
             self._trail = [self._q]
-        info = {}
-        if self._beta is not None:
-            info["reward_cost"] = -float(self.cost(self.data.qpos))
-        return self.data.qpos.copy(), info
+        return self.data.qpos.copy(), self._task.start_info(self.data.qpos)
 
     def _set_task(self, beta):
         """Make β (F,) the task, or None for none; redraw the floor's heat map if rendering."""
-        self._beta = None if beta is None else np.array(beta, dtype=np.float64)
-        if self._scene is not None:
-            from .render import cost_image
-
-            if self._beta is None:
-                self._scene.set_cost(None)
-            else:
-                rows, cols = self._scene.texture_shape
-                self._scene.set_cost(cost_image(self.features, self._beta, self._low,
-                                                self._high, cols, rows))
+        self._task.set(beta)
+        if self._scene is not None:  # the image is None without a task: a plain floor
+            rows, cols = self._scene.texture_shape
+            self._scene.set_cost(self._task.image(self._low, self._high, cols, rows))
 
     def step(self, action):
         """Hold the commanded velocity for frame_skip physics steps: (q, r, False, False, info)."""
@@ -244,14 +232,9 @@ class SliderEnv(gymnasium.Env):
             limit = _NO_FLAGS.copy()
         info = {"limit_active": limit, "action_clipped": clipped}
         reward = 0.0
-        if self._beta is not None:
-            px, py = self._q
-            vx, vy = (qx - px) / self.dt, (qy - py) / self.dt
-            reward_cost = -float(self.features.phi(q) @ self._beta)
-            reward_velocity = -self.alpha * (vx * vx + vy * vy)
-            info["reward_cost"] = reward_cost
-            info["reward_velocity"] = reward_velocity
-            reward = reward_cost + reward_velocity
+        if self._task.active:
+            reward, terms = self._task.reward(q, self._q, position, self.dt)
+            info.update(terms)
             self._q = position
         if self._trail is not None:
             self._trail.append(position)

@@ -12,18 +12,15 @@ to a random start and with the task it had.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ifc import RBFFeatures
-
 from .checks import check_count
 from .multi import MultiSlider
-from .options import KEEP_TASK, parse_reset_options
+from .options import parse_reset_options
+from .task import KEEP_TASK, CostTaskBatch
 
 __all__ = ["SliderVectorEnv"]
 
@@ -63,16 +60,9 @@ class SliderVectorEnv(VectorEnv):
                              f"envs.render_overlay, or use SliderEnv(render_mode='rgb_array')")
         num_envs = check_count(num_envs, "num_envs")
         max_episode_steps = check_count(max_episode_steps, "max_episode_steps")
-        alpha = float(alpha)
-        if not math.isfinite(alpha) or alpha < 0:
-            raise ValueError(f"alpha: expected a finite value >= 0, got {alpha}")
-        features = RBFFeatures() if features is None else features
-        if getattr(features, "n_states", None) != 2:
-            raise ValueError(f"features: expected ifc features over 2 states, got {features!r}")
-        self.num_envs = int(num_envs)
-        self.max_episode_steps = int(max_episode_steps)
-        self.features = features
-        self.alpha = alpha
+        self._tasks = CostTaskBatch(num_envs, features, alpha)  # validates features, alpha
+        self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps
         self.render_mode = None
         self.sim = MultiSlider(self.num_envs, xml_file=xml_file, frame_skip=frame_skip)
         self.dt = self.sim.dt
@@ -82,22 +72,30 @@ class SliderVectorEnv(VectorEnv):
                                               dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n, f = self.num_envs, features.n_features
-        self._betas = np.zeros((n, f))
-        self._has_task = np.zeros(n, dtype=bool)
+        n = self.num_envs
         self._steps = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
         self._started = False
 
     @property
+    def features(self):
+        """The features φ of the tasks' costs (``ifc.RBFFeatures``)."""
+        return self._tasks.features
+
+    @property
+    def alpha(self) -> float:
+        """α, the weight of the velocity penalty in the reward (s²/m²)."""
+        return self._tasks.alpha
+
+    @property
     def betas(self) -> np.ndarray:
         """Each sub-env's task β, (N, F) (a copy; rows without a task are zero)."""
-        return self._betas.copy()
+        return self._tasks.betas
 
     @property
     def has_task(self) -> np.ndarray:
         """Which sub-envs have a task, bool (N,) (a copy)."""
-        return self._has_task.copy()
+        return self._tasks.has_task
 
     def reset(self, *, seed=None, options=None):
         """Reset all sub-envs (or those in options['reset_mask']); returns (obs (N, 2), info)."""
@@ -118,8 +116,7 @@ class SliderVectorEnv(VectorEnv):
             qpos[which] = self.np_random.uniform(self.sim.low, self.sim.high,
                                                  size=(int(which.sum()), 2))
         if beta is not KEEP_TASK:
-            self._betas[which] = 0.0 if beta is None else beta[which]
-            self._has_task[which] = beta is not None
+            self._tasks.set(which, beta)
         if mask is None or not self._started:
             if not self._started and mask is not None:
                 qpos[~which] = (self.sim.low + self.sim.high) / 2  # never-started sub-envs
@@ -130,7 +127,7 @@ class SliderVectorEnv(VectorEnv):
         self._steps[which] = 0
         self._autoreset[which] = False
         obs = self.sim.qpos.copy()
-        return obs, self._info(which, None, None, None)
+        return obs, self._tasks.start_info(which, self.sim.qpos)
 
     def step(self, actions):
         """Step every sub-env; those that ended at the last step are reset instead (next-step)."""
@@ -158,43 +155,14 @@ class SliderVectorEnv(VectorEnv):
             clipped[resetting] = False
         after = self.sim.qpos.copy()
         self._steps[stepped] += 1
-        rewards = np.zeros(self.num_envs)
-        costs = velocity_costs = None
-        tasked = stepped & self._has_task
-        if tasked.any():
-            velocity = (after - before) / self.dt
-            costs = np.where(tasked, np.einsum("nf,nf->n", self.features.phi(after),
-                                               self._betas), 0.0)
-            velocity_costs = np.where(tasked, self.alpha * np.einsum("ns,ns->n", velocity,
-                                                                     velocity), 0.0)
-            rewards = np.where(tasked, -(costs + velocity_costs), 0.0)
+        rewards, terms = self._tasks.rewards(stepped, before, after, self.dt)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = stepped & (self._steps >= self.max_episode_steps)
         self._autoreset = terminated | truncated
-        info = self._info(tasked, limit, clipped, (costs, velocity_costs))
-        return after, rewards, terminated, truncated, info
-
-    def _info(self, tasked, limit, clipped, terms):
-        """Vector info dict: each key with its bool (N,) presence mask ``_key``."""
-        n = self.num_envs
-        everyone = np.ones(n, dtype=bool)
-        if limit is None:  # reset: no transition yet
-            info = {}
-            if (tasked & self._has_task).any():
-                with_task = tasked & self._has_task
-                cost = np.einsum("nf,nf->n", self.features.phi(self.sim.qpos), self._betas)
-                info["reward_cost"] = np.where(with_task, -cost, 0.0)
-                info["_reward_cost"] = with_task
-            return info
+        everyone = np.ones(self.num_envs, dtype=bool)
         info = {"limit_active": limit, "_limit_active": everyone,
-                "action_clipped": clipped, "_action_clipped": everyone.copy()}
-        costs, velocity_costs = terms
-        if costs is not None:
-            info["reward_cost"] = -costs
-            info["_reward_cost"] = tasked.copy()
-            info["reward_velocity"] = -velocity_costs
-            info["_reward_velocity"] = tasked.copy()
-        return info
+                "action_clipped": clipped, "_action_clipped": everyone.copy(), **terms}
+        return after, rewards, terminated, truncated, info
 
     def close_extras(self, **kwargs):
         """Nothing to free: the model and data go with the object."""
