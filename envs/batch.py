@@ -127,7 +127,7 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
     n_steps : int
         T, control steps per trajectory.
     lam : float, > 0
-        λ of equation 1.
+        λ of eq. 1.
     features : ifc.RBFFeatures, optional
         Default ``RBFFeatures()``.
     frame_skip : int
@@ -221,7 +221,7 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
     Returns
     -------
     Rollout
-        N trajectories (B = (N,)), without rewards.
+        As ``batch_rollout``'s: N trajectories, no rewards.
 
     Raises
     ------

@@ -32,7 +32,7 @@ def choose_backend() -> None:
 def _backend_in_use() -> str:
     """The MUJOCO_GL value MuJoCo read at import ('' means its default, glfw)."""
     try:
-        from mujoco.rendering.classic import gl_context
+        from mujoco.rendering.classic import gl_context  # here: loads MuJoCo; may not exist
         return getattr(gl_context, "_MUJOCO_GL", os.environ.get("MUJOCO_GL", ""))
     except ImportError:
         return os.environ.get("MUJOCO_GL", "")

@@ -31,7 +31,7 @@ class SliderEnv(gymnasium.Env):
     MuJoCo point mass (body ``mass``, 0.1 kg) slides on the joints ``slide_x`` and
     ``slide_y``, each limited to [0, 1], and is driven by the velocity servos ``vel_x`` and
     ``vel_y`` (kv = 20 N·s/m, so the velocity follows the command with a 5 ms lag). The
-    demonstrator of equation 1 is the policy dq/dt = −λ J(q)ᵀ β (``envs.DemonstratorPolicy``).
+    demonstrator of eq. 1 is the policy dq/dt = −λ J(q)ᵀ β (``envs.DemonstratorPolicy``).
 
     The env is the body only: a task (a cost function f(q) = φ(q)ᵀ β on ``features``) is
     optional and only shapes the reward. Physics lives in ``assets/slider.xml``
@@ -85,7 +85,7 @@ class SliderEnv(gymnasium.Env):
     was active (a constraint MuJoCo instantiated) during any physics substep of the step,
     read from the position history of the ``pos_x`` / ``pos_y`` sensors; ``action_clipped``,
     bool (2,). With a task, also the reward terms above. A transition with a limit active or
-    a clipped command is one that equation 1 cannot explain: the learners mask it. A
+    a clipped command is one that eq. 1 cannot explain: the learners mask it. A
     numerical instability raises ``envs.SimulationInstabilityError`` rather than returning
     the state MuJoCo reset to.
 

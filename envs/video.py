@@ -128,7 +128,7 @@ def read_video_info(path) -> dict:
     if suffix not in _SUFFIXES:
         raise ValueError(f"path: expected {' or '.join(_SUFFIXES)}, got {str(path)!r}")
     if suffix == ".gif":
-        from PIL import Image
+        from PIL import Image  # here: Pillow (imageio's dependency) is needed for GIFs only
 
         with Image.open(path) as image:
             width, height = image.size
