@@ -12,20 +12,10 @@ are imported only when used.
 from __future__ import annotations
 
 import importlib
-import os
-import sys
 
+from .gl import choose_backend
 
-def _choose_gl_backend() -> None:
-    """Set MUJOCO_GL=egl on a headless Linux unless the user chose a backend."""
-    if os.environ.get("MUJOCO_GL"):
-        return
-    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if sys.platform.startswith("linux") and headless:
-        os.environ["MUJOCO_GL"] = "egl"
-
-
-_choose_gl_backend()
+choose_backend()  # before anything imports MuJoCo, which reads MUJOCO_GL once
 
 from gymnasium.envs.registration import register, registry  # noqa: E402 - after MUJOCO_GL
 
@@ -39,19 +29,23 @@ if SLIDER_ID not in registry:  # idempotent: re-imports and reloads register not
 _EXPORTS = {
     "SliderEnv": "envs.slider",
     "SliderVectorEnv": "envs.vector",
-    "DemonstratorPolicy": "envs.demonstrator",
-    "Rollout": "envs.demonstrator",
-    "BatchRollout": "envs.demonstrator",
-    "rollout": "envs.demonstrator",
-    "batch_rollout": "envs.demonstrator",
-    "batch_policy_rollout": "envs.demonstrator",
-    "render_overlay": "envs.render",
-    "gl_status": "envs.render",
+    "DemonstratorPolicy": "envs.policy",
+    "Rollout": "envs.rollout",
+    "BatchRollout": "envs.rollout",
+    "rollout": "envs.rollout",
+    "batch_rollout": "envs.batch",
+    "batch_policy_rollout": "envs.batch",
+    "render_overlay": "envs.overlay",
+    "gl_status": "envs.gl",
     "write_video": "envs.video",
     "read_video_info": "envs.video",
+    "velocity_response": "envs.model",
     "SimulationInstabilityError": "envs.errors",
     "RenderingUnavailableError": "envs.errors",
 }
+
+_RENAMED = {"BatchRollout": "Rollout"}
+"""Former names still exported: one ``Rollout`` now records one trajectory or N."""
 
 __all__ = ["SLIDER_ID", *_EXPORTS]
 
@@ -59,7 +53,7 @@ __all__ = ["SLIDER_ID", *_EXPORTS]
 def __getattr__(name):
     """Import the public names lazily, so ``import envs`` alone does not import MuJoCo."""
     if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
+        return getattr(importlib.import_module(_EXPORTS[name]), _RENAMED.get(name, name))
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
 
 

@@ -14,7 +14,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from assets import asset_path
-from envs.demonstrator import DemonstratorPolicy, rollout
+from envs.policy import DemonstratorPolicy
+from envs.rollout import rollout
 from envs.errors import SimulationInstabilityError
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
@@ -49,7 +50,7 @@ def test_ids_are_registered_once_and_reimport_is_idempotent():
 @pytest.mark.parametrize("env_id", IFC_IDS)
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")  # velocities in m/s
 def test_check_env_passes(env_id):
-    from envs.render import gl_status
+    from envs.gl import gl_status
 
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=not gl_status()[0])
