@@ -31,7 +31,6 @@ _EXPORTS = {
     "SliderVectorEnv": "envs.vector",
     "DemonstratorPolicy": "envs.policy",
     "Rollout": "envs.rollout",
-    "BatchRollout": "envs.rollout",
     "rollout": "envs.rollout",
     "batch_rollout": "envs.batch",
     "batch_policy_rollout": "envs.batch",
@@ -44,16 +43,13 @@ _EXPORTS = {
     "RenderingUnavailableError": "envs.errors",
 }
 
-_RENAMED = {"BatchRollout": "Rollout"}
-"""Former names still exported: one ``Rollout`` now records one trajectory or N."""
-
 __all__ = ["SLIDER_ID", *_EXPORTS]
 
 
 def __getattr__(name):
     """Import the public names lazily, so ``import envs`` alone does not import MuJoCo."""
     if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), _RENAMED.get(name, name))
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
 
 

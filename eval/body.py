@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from envs.batch import batch_policy_rollout, batch_rollout
 from envs.model import velocity_response
 
-__all__ = ["Body", "velocity_response"]
+__all__ = ["Body"]
 
 
 class Body:
@@ -25,13 +26,11 @@ class Body:
         self.features, self.lam, self.n_steps = features, float(lam), int(n_steps)
 
     def run_betas(self, betas, starts):
-        """The descent policies −λ J(q)ᵀ β_i from starts (N, 2): an envs BatchRollout."""
-        from envs.batch import batch_rollout
+        """The descent policies −λ J(q)ᵀ β_i from starts (N, 2): an ``envs.Rollout`` of N."""
         return batch_rollout(betas, starts, self.n_steps, lam=self.lam, features=self.features)
 
     def run_policy(self, policy, starts):
-        """Any batched policy q (N, 2) → command (N, 2) from starts (N, 2): a BatchRollout."""
-        from envs.batch import batch_policy_rollout
+        """Any batched policy q (N, 2) → command (N, 2) from starts (N, 2): an ``envs.Rollout``."""
         return batch_policy_rollout(policy, starts, self.n_steps)
 
     @classmethod

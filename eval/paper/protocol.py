@@ -42,7 +42,7 @@ class Protocol:
     new_starts: np.ndarray
     """4.2: new starts, n_new_starts per task, task-major, (M·n_new, 2)."""
     ref_train: object
-    """The demonstrator from train_eval_starts (an envs rollout, batched)."""
+    """The demonstrator from train_eval_starts (an ``envs.Rollout`` of N)."""
     ref_test: object
     """The demonstrator from test_eval_starts."""
     demo: object
