@@ -23,7 +23,8 @@ import time
 import numpy as np
 
 from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
-from ifc.dictionary import DictionaryLearner, _a_step, _AStep, _d_step_exact, _lm_step, _Packed
+from ifc.dictionary import DictionaryLearner
+from ifc.steps import AStep, PackedGram, a_step, d_step_exact, lm_step
 
 from .primitives import default_dictionary, sample_mixtures
 from .timing import median_time
@@ -44,15 +45,15 @@ def iteration_times(n, repeats):
     """Median seconds of one alternating iteration (D-step + A-step), projected and exact."""
     features, positions, mask = _data(n)
     stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
-    packed = _Packed(stats)
+    packed = PackedGram(stats)
     d0 = np.linalg.qr(np.random.default_rng(1).standard_normal((25, K)))[0]
-    a0 = _AStep(stats, d0, 1e-9)
+    a0 = AStep(stats, d0, 1e-9)
 
     def projected():
-        _lm_step(packed, stats, d0, a0, 1e-3, ridge=1e-9, positive=False, l1=0.0)
+        lm_step(packed, stats, d0, a0, 1e-3, ridge=1e-9, positive=False, l1=0.0)
 
     def exact():
-        _a_step(stats, _d_step_exact(packed, a0.coefficients), 1e-9)
+        a_step(stats, d_step_exact(packed, a0.coefficients), 1e-9)
     projected(), exact()
     return {"n_demos": n, "projected_s": median_time(projected, repeats),
             "exact_s": median_time(exact, repeats)}

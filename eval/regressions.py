@@ -13,7 +13,7 @@ import numpy as np
 
 from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, mix, regression_data,
                  relative_l2)
-from ifc.robust import huber_fit, lasso_from_stats
+from ifc.regularizers import huber_fit, lasso_from_stats
 
 from .experiments import _relative_ridge, observe, protocol, response_of
 from .stats import summarize

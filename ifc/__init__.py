@@ -3,13 +3,18 @@
 Pure numpy/scipy: this package never imports MuJoCo.
 """
 
-from .dictionary import (DictionaryFromCoefficients, DictionaryLearner, dictionary_loss,
-                         infer_coefficients)
+from .dictionary import DictionaryFromCoefficients, DictionaryLearner
+from .estimator import DictionaryEstimator, Estimator
 from .features import RBFFeatures
 from .flat import FlatImitator, flat_betas
+from .incremental import IncrementalDictionaryLearner
 from .metrics import displacement_l2, match_atoms, principal_angles, relative_l2
+from .online import OnlineDictionaryLearner
 from .regression import DemoStats, demo_stats, regression_data
+from .regularizers import huber_fit, lasso_from_stats
+from .rotation import sparsest_rotation
 from .simulate import first_order_rollout
+from .steps import dictionary_loss, infer_coefficients
 from .tasks import CostFunction, GradientPolicy, descent_velocity, mix
 from .trajectory import Trajectory
 from .validation import NotFittedError
@@ -20,4 +25,7 @@ __all__ = [
     "FlatImitator", "flat_betas", "DictionaryFromCoefficients", "DictionaryLearner",
     "dictionary_loss", "infer_coefficients", "NotFittedError",
     "relative_l2", "displacement_l2", "match_atoms", "principal_angles",
+    "Estimator", "DictionaryEstimator", "OnlineDictionaryLearner",
+    "IncrementalDictionaryLearner", "huber_fit", "lasso_from_stats",
+    "sparsest_rotation",
 ]

@@ -1,18 +1,23 @@
-"""The flat imitator: one task inferred from one demonstration (Brillinger; section 3.2, eq. 3)."""
+"""The flat imitator: one task inferred from one demonstration (Brillinger; section 3.2, eq. 3).
+
+Besides the imitator, the per-demonstration estimates give the batch learner its ``"flat"``
+initialization: the leading K-dimensional subspace of the ridge estimates (``flat_subspace``).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .features import RBFFeatures
-from .regression import DemoStats
-from .validation import as_demo_stats, check_is_fitted, check_nonneg
+from .estimator import Estimator
+from .regression import DemoStats, as_demo_stats
+from .validation import check_is_fitted, check_nonneg
 
-__all__ = ["FlatImitator", "flat_betas"]
+__all__ = ["FlatImitator", "flat_betas", "flat_subspace"]
 
 
 def flat_betas(stats: DemoStats, ridge=0.0):
-    """β_i = (G_i + ridge·I)⁻¹ h_i for every demonstration (equation 3, optionally ridge).
+    """β_i = (G_i + ridge·I)⁻¹ h_i for every demonstration (eq. 3, optionally ridge).
 
     Returns an array of shape (N, F).
     """
@@ -34,7 +39,17 @@ def flat_betas(stats: DemoStats, ridge=0.0):
                          for g, h in zip(gram, stats.moment)])
 
 
-class FlatImitator:
+def flat_subspace(stats: DemoStats, k, rel_ridge=1e-3):
+    """The leading K-dimensional subspace of per-demonstration ridge flat estimates (F, K).
+
+    The ridge is ``rel_ridge`` relative to the Gram matrices' mean diagonal.
+    """
+    betas = flat_betas(stats, max(stats.relative_ridge(rel_ridge), 1e-300))
+    _, _, vt = np.linalg.svd(betas, full_matrices=False)
+    return vt[:k].T.copy()
+
+
+class FlatImitator(Estimator):
     """Infer each demonstration's task parameters β directly, with no dictionary (eq. 3).
 
     Parameters
@@ -42,7 +57,7 @@ class FlatImitator:
     features : RBFFeatures
         The cost features φ; F = features.n_features.
     lam : float, default 1.0
-        The policy gain λ of equation 1.
+        The policy gain λ of eq. 1.
     ridge : float, default 0.0
         Ridge penalty added to ΦᵀΦ, in the units of ΦᵀΦ. 0 is the paper's least squares.
 

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dictionary import (_AStep, _check_dictionary, _check_positive_int, _lm_step, _Packed,
-                         _unit_atoms, infer_coefficients)
+from .estimator import DictionaryEstimator
 from .features import RBFFeatures
-from .validation import as_demo_stats, check_is_fitted, check_nonneg
+from .optimize import best_of
+from .regression import as_demo_stats
+from .steps import AStep, PackedGram, lm_step, unit_atoms
+from .validation import check_dictionary, check_nonneg, check_positive_int
 
 __all__ = ["IncrementalDictionaryLearner"]
 
@@ -23,10 +25,10 @@ __all__ = ["IncrementalDictionaryLearner"]
 def _residual_directions(stats, known, n_new, ridge, rel=1e-3):
     """Leading directions, orthogonal to span(known), of the ridge estimates of what the
     known atoms leave unexplained in each demonstration: (F, n_new)."""
-    a = _AStep(stats, known, ridge).coefficients
+    a = AStep(stats, known, ridge).coefficients
     residual = stats.moment - np.matmul(stats.gram, (a @ known.T)[..., None])[..., 0]
-    eps = rel * np.trace(stats.gram, axis1=1, axis2=2).mean() / stats.n_features
-    betas = np.linalg.solve(stats.gram + max(eps, 1e-300) * np.eye(stats.n_features),
+    eps = max(stats.relative_ridge(rel), 1e-300)
+    betas = np.linalg.solve(stats.gram + eps * np.eye(stats.n_features),
                             residual[..., None])[..., 0]
     basis, _ = np.linalg.qr(known)
     betas -= (betas @ basis) @ basis.T
@@ -34,7 +36,7 @@ def _residual_directions(stats, known, n_new, ridge, rel=1e-3):
     return vt[:n_new].T.copy()
 
 
-class IncrementalDictionaryLearner:
+class IncrementalDictionaryLearner(DictionaryEstimator):
     """Learn ``n_new`` atoms beside K₀ known ones, which stay fixed (section 5).
 
     Parameters
@@ -82,26 +84,24 @@ class IncrementalDictionaryLearner:
         """Learn the new atoms from demonstrations (Trajectory sequence or DemoStats)."""
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         f = stats.n_features
-        known = _check_dictionary(self.known, f, "known")
-        n_new = _check_positive_int(self.n_new, "n_new")
+        known = check_dictionary(self.known, f, "known")
+        n_new = check_positive_int(self.n_new, "n_new")
         if known.shape[1] + n_new > f:
             raise ValueError(f"n_new: expected K₀ + n_new <= F = {f}, got "
                              f"{known.shape[1]} + {n_new}")
         ridge = check_nonneg(self.ridge, "ridge")
-        max_iter = _check_positive_int(self.max_iter, "max_iter")
+        max_iter = check_positive_int(self.max_iter, "max_iter")
         tol = check_nonneg(self.tol, "tol")
-        n_init = _check_positive_int(self.n_init, "n_init")
-        packed = _Packed(stats)
+        n_init = check_positive_int(self.n_init, "n_init")
+        packed = PackedGram(stats)
         rng = np.random.default_rng(self.random_state)
-        best = None
-        for run in range(n_init):
-            start = (_residual_directions(stats, known, n_new, ridge) if run == 0
+
+        def run(index):
+            start = (_residual_directions(stats, known, n_new, ridge) if index == 0
                      else rng.standard_normal((f, n_new)))
-            result = self._descend(stats, packed, known, _unit_atoms(start), ridge, max_iter,
-                                   tol)
-            if best is None or result[2][-1] < best[2][-1]:
-                best = result
-        new, step, history, n_iter = best
+            return self._descend(stats, packed, known, unit_atoms(start), ridge, max_iter, tol)
+
+        new, step, history, n_iter = best_of(n_init, run, lambda result: result[2][-1])
         self.components_ = np.hstack([known, new])
         self.new_atoms_ = new
         self.coefficients_ = step.coefficients
@@ -115,19 +115,13 @@ class IncrementalDictionaryLearner:
         k0 = known.shape[1]
         dictionary = np.hstack([known, new])
         moving = np.arange(k0, dictionary.shape[1])
-        step = _AStep(stats, dictionary, ridge, positive)
+        step = AStep(stats, dictionary, ridge, positive)
         history, mu, n_iter = [step.objective], 1e-3, 0
         while n_iter < max_iter:
             n_iter += 1
-            dictionary, step, mu = _lm_step(packed, stats, dictionary, step, mu, ridge=ridge,
+            dictionary, step, mu = lm_step(packed, stats, dictionary, step, mu, ridge=ridge,
                                             positive=positive, l1=0.0, moving=moving)
             history.append(step.objective)
             if history[-2] - history[-1] <= tol * abs(history[-2]):
                 break
         return dictionary[:, k0:], step, history, n_iter
-
-    def transform(self, demonstrations):
-        """Coefficients on the known and new atoms (equation 6): (M, K₀ + n_new)."""
-        check_is_fitted(self, "components_")
-        stats = as_demo_stats(demonstrations, self.features, self.lam)
-        return infer_coefficients(stats, self.components_, self.ridge, bool(self.positive))

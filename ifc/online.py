@@ -11,28 +11,36 @@ and never revisit an old demonstration:
   b, once its update has moved X to X_b, is remembered as its Gauss–Newton quadratic there,
   L_b(X) ≈ L_b(X_b) − 2 r_bᵀ(x − x_b) + (x − x_b)ᵀ S_b (x − x_b), x = vec X, whose sums
   ΣS_b and Σ(r_b + S_b x_b) are the state, ((F−K)K)² + (F−K)K numbers. A new batch moves
-  X by one Levenberg–Marquardt step on that sum plus its own exact L.
+  X by one Levenberg–Marquardt step on that sum plus its own exact L, its damping starting
+  at ``damping`` and raised fivefold until the step lowers the objective (0.1 was chosen on
+  two streams of 1,000 demonstrations recorded with seeds 7 and 11, not the benchmark's).
 - ``"moments"`` keeps M = Σ_i β̂_i β̂_iᵀ (F×F), the second moment of each demonstration's
   ridge flat estimate β̂_i = (G_i + εI)⁻¹ h_i, and takes D to span M's K leading
   eigenvectors. On all the demonstrations this is the batch learner's flat initialization;
   it has no coefficients to go stale, but it is biased: a ridge estimate shrinks the
   features a demonstration does not excite.
 - ``"surrogate"`` keeps Σ_i (a_i a_iᵀ) ⊗ G_i and Σ_i a_i ⊗ h_i, of sizes (F·K)² and F·K,
-  the statistics of the exact D-step of equation 5, and adds each batch's terms with the
+  the statistics of the exact D-step of eq. 5, and adds each batch's terms with the
   coefficients it infers for it, as online dictionary learning does. Coefficients inferred
-  with an early dictionary stay in the sums.
+  with an early dictionary stay in the sums, but before a batch is added the sums are
+  scaled by (n_seen / (n_seen + n_batch))^forget (Mairal et al.'s β_t): 0 keeps every past
+  term at full weight; larger values let the early demonstrations, coded with a poor
+  dictionary, fade.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .dictionary import (_AStep, _check_choice, _check_n_components, _check_positive_int,
-                         _damped_solve, _flat_subspace, _Packed, _projected_system, _solve_psd,
-                         _unit_atoms, infer_coefficients)
+from .estimator import DictionaryEstimator
 from .features import RBFFeatures
-from .flat import flat_betas
-from .validation import as_demo_stats, check_is_fitted, check_nonneg, check_positive
+from .flat import flat_betas, flat_subspace
+from .linalg import solve_psd
+from .optimize import levenberg_marquardt
+from .regression import as_demo_stats
+from .steps import AStep, PackedGram, projected_system, unit_atoms
+from .validation import (check_choice, check_is_fitted, check_n_components, check_nonneg,
+                         check_positive, check_positive_int)
 
 __all__ = ["OnlineDictionaryLearner"]
 
@@ -46,7 +54,7 @@ def _leading_eigenvectors(matrix, k):
     return np.linalg.eigh(matrix)[1][:, ::-1][:, :k]
 
 
-class OnlineDictionaryLearner:
+class OnlineDictionaryLearner(DictionaryEstimator):
     """Learn D from demonstrations that arrive over time, in constant memory.
 
     Parameters
@@ -55,7 +63,7 @@ class OnlineDictionaryLearner:
     n_components : int, default 6
         K, the number of primitive tasks.
     lam : float, default 1.0
-        The policy gain λ of equation 1.
+        The policy gain λ of eq. 1.
     solver : {"recursive", "moments", "surrogate"}, default "recursive"
         See the module docstring. ``"recursive"`` and ``"moments"`` learn a subspace, so they
         take neither ``positive`` nor ``l1``; ``"surrogate"`` takes both.
@@ -65,18 +73,11 @@ class OnlineDictionaryLearner:
         ``"moments"``, and ``"recursive"``'s first chart: ε relative to the mean diagonal of
         the Gram matrices seen so far (the batch learner's flat initialization uses 1e-3).
     damping : float > 0, default 0.1
-        ``"recursive"``: the Levenberg–Marquardt damping each batch's step starts from,
-        relative to the mean diagonal of the system (raised fivefold until the step lowers
-        the objective). 0.1 was chosen on two streams of 1,000 demonstrations recorded with
-        seeds 7 and 11, whose tasks are not the benchmark's.
+        ``"recursive"``: the first Levenberg–Marquardt damping, relative to the mean diagonal.
     inner_iter : int, default 10
-        ``"surrogate"``: alternations between the new batch's A-step and the D-step per
-        ``partial_fit``.
+        ``"surrogate"``: A-step / D-step alternations on each new batch.
     forget : float, default 2.0
-        ``"surrogate"``: before a batch is added, the sums are scaled by
-        (n_seen / (n_seen + n_batch))^forget (Mairal et al.'s β_t): 0 keeps every past term
-        at full weight; larger values let the early demonstrations, coded with a poor
-        dictionary, fade.
+        ``"surrogate"``: the past sums are scaled by (n_seen / (n_seen + n_batch))^forget.
     random_state : None, int or numpy.random.Generator
         ``"surrogate"``: used only when the first batch has fewer than K demonstrations
         (random atoms).
@@ -125,7 +126,7 @@ class OnlineDictionaryLearner:
 
     def partial_fit(self, demonstrations):
         """Update D with a batch of demonstrations (Trajectory sequence or DemoStats)."""
-        solver = _check_choice(self.solver, "solver", tuple(_STATE))
+        solver = check_choice(self.solver, "solver", tuple(_STATE))
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
         if solver != "surrogate" and (self.positive or l1):
@@ -134,7 +135,7 @@ class OnlineDictionaryLearner:
                              f"solver='surrogate'")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
         f = stats.n_features
-        k = _check_n_components(self.n_components, f, f)
+        k = check_n_components(self.n_components, f, f)
         if hasattr(self, "components_"):
             if not hasattr(self, _STATE[solver][0]):
                 raise ValueError(f"solver: expected the solver of the earlier partial_fit "
@@ -162,18 +163,16 @@ class OnlineDictionaryLearner:
             past_s, past_c = self.gn_matrix_, self.gn_vector_
         else:
             flat_ridge = self._flat_ridge()
-            eps = max(flat_ridge * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / f,
-                      1e-300)
-            betas = flat_betas(stats, eps)
+            betas = flat_betas(stats, max(stats.relative_ridge(flat_ridge), 1e-300))
             chart = np.linalg.qr(_leading_eigenvectors(betas.T @ betas, k), mode="complete")[0]
             m = (f - k) * k
             x, past_s, past_c = np.zeros((f - k, k)), np.zeros((m, m)), np.zeros(m)
         base, complement = chart[:, :k], chart[:, k:]
-        packed = _Packed(stats)
+        packed = PackedGram(stats)
 
         def in_chart(a_step):
             # vec D = vec D₀ + (I_K ⊗ N₀) vec X: S and r seen from X.
-            s, r = _projected_system(packed, stats, a_step)
+            s, r = projected_system(packed, stats, a_step)
             s = np.einsum("ip,aibj,jq->apbq", complement, s.reshape(k, f, k, f), complement)
             return s.reshape(len(past_c), -1), (r.reshape(k, f) @ complement).reshape(-1)
 
@@ -181,24 +180,25 @@ class OnlineDictionaryLearner:
             v = x.T.reshape(-1)
             return a_step.objective + v @ past_s @ v - 2 * past_c @ v
 
-        a_step = _AStep(stats, base + complement @ x, ridge)
+        a_step = AStep(stats, base + complement @ x, ridge)
         if past_c.size:
             s, r = in_chart(a_step)
             v = x.T.reshape(-1)
             system, rhs = past_s + s, r + past_c - past_s @ v
-            current, mu = objective(a_step, x), damping
-            while mu <= 1e6:
-                trial_x = x + _damped_solve(system, rhs, mu).reshape(k, f - k).T
-                trial = _AStep(stats, base + complement @ trial_x, ridge)
-                if objective(trial, trial_x) <= current:
-                    x, a_step = trial_x, trial
-                    break
-                mu *= 5.0
+
+            def attempt(delta):
+                trial_x = x + delta.reshape(k, f - k).T
+                trial = AStep(stats, base + complement @ trial_x, ridge)
+                return objective(trial, trial_x), (trial_x, trial)
+
+            taken, _ = levenberg_marquardt(system, rhs, damping, attempt, objective(a_step, x))
+            if taken is not None:
+                x, a_step = taken
             s, r = in_chart(a_step)                          # the batch's quadratic at X_b
             past_s, past_c = past_s + s, past_c + r + s @ x.T.reshape(-1)
         self.chart_, self.coordinates_ = chart, x
         self.gn_matrix_, self.gn_vector_ = past_s, past_c
-        self.components_ = _unit_atoms(base + complement @ x)
+        self.components_ = unit_atoms(base + complement @ x)
         self.n_seen_ = getattr(self, "n_seen_", 0) + len(stats)
 
     def _moments_update(self, stats, k):
@@ -220,34 +220,34 @@ class OnlineDictionaryLearner:
             if singular[-1] > 1e-6 * singular[0]:
                 basis = basis @ overlap
         self.moments_, self.gram_trace_ = moments, gram_trace
-        self.components_ = _unit_atoms(basis)
+        self.components_ = unit_atoms(basis)
         self.n_seen_ = n
 
     def _surrogate_update(self, stats, k, ridge, l1):
         forget = check_nonneg(self.forget, "forget")
-        inner_iter = _check_positive_int(self.inner_iter, "inner_iter")
+        inner_iter = check_positive_int(self.inner_iter, "inner_iter")
         f = stats.n_features
         if hasattr(self, "quadratic_"):
             dictionary, n_seen = self.components_, self.n_seen_
             quadratic, linear = self.quadratic_, self.linear_
         else:
             if len(stats) >= k:
-                dictionary = _flat_subspace(stats, k)
+                dictionary = flat_subspace(stats, k)
             else:
                 dictionary = np.random.default_rng(self.random_state).standard_normal((f, k))
-            dictionary, n_seen = _unit_atoms(dictionary), 0
+            dictionary, n_seen = unit_atoms(dictionary), 0
             quadratic, linear = np.zeros((f * k, f * k)), np.zeros(f * k)
         decay = (n_seen / (n_seen + len(stats))) ** forget
         quadratic, linear = decay * quadratic, decay * linear
-        packed = _Packed(stats)
+        packed = PackedGram(stats)
         for _ in range(inner_iter):
-            a = _AStep(stats, dictionary, ridge, bool(self.positive), l1).coefficients
+            a = AStep(stats, dictionary, ridge, bool(self.positive), l1).coefficients
             q, r = packed.normal_equations(a)
             system = quadratic + q
             # A tiny jitter keeps the first, possibly rank-deficient, solves bounded.
             system[np.diag_indices_from(system)] += 1e-12 * max(np.trace(system) / len(system),
                                                                 1e-300)
-            dictionary = _solve_psd(system, linear + r).reshape(k, f).T
+            dictionary = solve_psd(system, linear + r).reshape(k, f).T
         self.quadratic_, self.linear_ = quadratic + q, linear + r
         self.components_ = dictionary
         self.n_seen_ = n_seen + len(stats)
@@ -266,10 +266,3 @@ class OnlineDictionaryLearner:
             if hasattr(self, name):
                 delattr(self, name)
         return self.partial_fit(demonstrations)
-
-    def transform(self, demonstrations):
-        """Coefficients of demonstrations on the current D (equation 6): (M, K)."""
-        check_is_fitted(self, "components_")
-        stats = as_demo_stats(demonstrations, self.features, self.lam)
-        return infer_coefficients(stats, self.components_, self.ridge, bool(self.positive),
-                                  self.l1)

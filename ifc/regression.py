@@ -1,8 +1,8 @@
-"""Regression data of a demonstration (section 3.2, equation 2) and its sufficient statistics.
+"""Regression data of a demonstration (section 3.2, eq. 2) and its sufficient statistics.
 
 For a trajectory q_0..q_T sampled every δt, each transition t gives the finite-difference
 velocity y_{t+1} = (q_{t+1} − q_t)/δt and the regressor block Φ_t = −λ J(q_t)ᵀ (S×F), so that
-Y = Φ β (equation 2). Transitions marked in the mask are dropped. Every learner works on the
+Y = Φ β (eq. 2). Transitions marked in the mask are dropped. Every learner works on the
 sufficient statistics G = ΦᵀΦ (F×F), h = ΦᵀY (F), YᵀY and the sample count, so its cost per
 iteration does not depend on the trajectories' length.
 
@@ -22,22 +22,9 @@ import numpy as np
 
 from .features import RBFFeatures
 from .trajectory import Trajectory
+from .validation import check_lam, check_response
 
-__all__ = ["regression_data", "DemoStats", "demo_stats"]
-
-
-def _check_lam(lam):
-    lam = float(lam)
-    if not np.isfinite(lam) or lam <= 0:
-        raise ValueError(f"lam: expected a finite value > 0, got {lam}")
-    return lam
-
-
-def _check_response(response):
-    response = np.atleast_1d(np.asarray(response, dtype=float))
-    if response.ndim != 1 or not np.all(np.isfinite(response)) or response.size < 1:
-        raise ValueError(f"response: expected a finite 1-D sequence of taps, got {response!r}")
-    return response
+__all__ = ["regression_data", "DemoStats", "demo_stats", "as_demo_stats"]
 
 
 def _apply_response(jac, keep, response):
@@ -80,7 +67,7 @@ def _transitions(positions, dt, mask, n_states, index=None):
 
 
 def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0, response=(1.0,)):
-    """Y and Φ of equation 2 for one trajectory, masked transitions dropped.
+    """Y and Φ of eq. 2 for one trajectory, masked transitions dropped.
 
     Returns
     -------
@@ -89,11 +76,11 @@ def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0, resp
     Phi : array of shape (S·M, F)
         Stacked blocks −λ J(q_t)ᵀ.
     """
-    lam = _check_lam(lam)
+    lam = check_lam(lam)
     q, y, keep = _transitions(trajectory.positions, trajectory.dt, trajectory.mask,
                               features.n_states)
     jac, keep = _apply_response(features.jacobian(q)[None], keep[None],
-                                _check_response(response))
+                                check_response(response))
     jac, keep = jac[0][keep[0]], keep[0]                    # (M, F, S)
     phi = -lam * np.swapaxes(jac, 1, 2).reshape(-1, features.n_features)
     return y[keep].reshape(-1), phi
@@ -101,7 +88,7 @@ def regression_data(trajectory: Trajectory, features: RBFFeatures, lam=1.0, resp
 
 @dataclasses.dataclass(frozen=True)
 class DemoStats:
-    """Sufficient statistics of N demonstrations for the least-squares losses (equation 5).
+    """Sufficient statistics of N demonstrations for the least-squares losses (eq. 5).
 
     ‖Y_i − Φ_i β‖² = yy_i − 2 h_iᵀ β + βᵀ G_i β.
     """
@@ -157,17 +144,28 @@ class DemoStats:
         return cls(*(np.concatenate([getattr(p, f.name) for p in parts])
                      for f in dataclasses.fields(cls)))
 
+    def relative_ridge(self, rel):
+        """An absolute ridge: ``rel`` times the Gram matrices' mean diagonal, mean tr G_i / F."""
+        return rel * float(np.trace(self.gram, axis1=1, axis2=2).mean()) / self.n_features
+
+    def with_roughness(self, features: RBFFeatures, penalty):
+        """Statistics whose losses carry penalty·βᵀRβ: G_i + penalty·R, R the roughness."""
+        if not penalty:
+            return self
+        return DemoStats(self.gram + penalty * features.roughness(), self.moment, self.yy,
+                         self.n_samples)
+
 
 def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.0,
                positions=None, mask=None, dt=None, response=(1.0,)) -> DemoStats:
-    """Sufficient statistics of each demonstration (equation 2, then ΦᵀΦ, ΦᵀY, YᵀY).
+    """Sufficient statistics of each demonstration (eq. 2, then ΦᵀΦ, ΦᵀY, YᵀY).
 
     Either ``trajectories`` (a sequence of Trajectory), or ``trajectories=None`` with the
     batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``. ``response``: the
     actuator's velocity-response taps (module docstring); default the first-order agent.
     """
-    lam = _check_lam(lam)
-    response = _check_response(response)
+    lam = check_lam(lam)
+    response = check_response(response)
     if trajectories is not None:
         if isinstance(trajectories, Trajectory):
             trajectories = [trajectories]
@@ -184,6 +182,16 @@ def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.
         raise ValueError(f"positions, mask: expected shapes (N, T + 1, S) and (N, T), "
                          f"got {positions.shape} and {mask.shape}")
     return _batched_stats(positions, mask, dt, features, lam, response)
+
+
+def as_demo_stats(demonstrations, features: RBFFeatures, lam) -> DemoStats:
+    """DemoStats of ``demonstrations``: a DemoStats, a Trajectory, or a sequence of them."""
+    if isinstance(demonstrations, DemoStats):
+        if demonstrations.n_features != features.n_features:
+            raise ValueError(f"demonstrations: expected statistics of {features.n_features} "
+                             f"features, got {demonstrations.n_features}")
+        return demonstrations
+    return demo_stats(demonstrations, features, lam)
 
 
 def _batched_stats(positions, mask, dt, features, lam, response, offset=0):

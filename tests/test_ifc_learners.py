@@ -295,7 +295,7 @@ def test_online_recursive_solver_tracks_the_batch_learner_on_noisy_single_starts
 
 
 def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
-    from ifc.dictionary import _flat_subspace
+    from ifc.flat import flat_subspace
     from ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(16)
     _, _, stats = _tasks(rng, 60, 4, starts_per_task=3)
@@ -303,7 +303,7 @@ def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
     for start in range(0, 60, 7):                        # uneven batches, the last one short
         online.partial_fit(stats[np.arange(start, min(start + 7, 60))])
     assert online.n_seen_ == 60
-    batch = _flat_subspace(stats, 4)
+    batch = flat_subspace(stats, 4)
     # Same span (the ridge is relative to the Gram diagonal seen so far, so each batch's
     # estimates differ slightly from the batch learner's); atoms of unit norm.
     assert np.degrees(principal_angles(batch, online.components_)).max() < 1
@@ -353,7 +353,7 @@ def test_incremental_learner_finds_the_unexplained_part_of_a_withheld_atom():
 
 
 def test_huber_ignores_gross_outliers_that_least_squares_follows():
-    from ifc.robust import huber_fit
+    from ifc.regularizers import huber_fit
     rng = np.random.default_rng(17)
     x = rng.standard_normal((400, 5))
     w = rng.standard_normal(5)
@@ -366,7 +366,7 @@ def test_huber_ignores_gross_outliers_that_least_squares_follows():
 
 
 def test_lasso_from_stats_satisfies_its_optimality_conditions():
-    from ifc.robust import lasso_from_stats
+    from ifc.regularizers import lasso_from_stats
     rng = np.random.default_rng(18)
     _, _, stats = _tasks(rng, 10, 3, starts_per_task=6)
     l1 = 0.1 * np.trace(stats.gram, axis1=1, axis2=2).mean() / 25
