@@ -20,8 +20,8 @@ import numpy as np
 from ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, demo_stats,
                  displacement_l2, flat_betas, infer_coefficients, match_atoms, mix,
                  principal_angles, relative_l2, Trajectory)
+from ifc.cloning import BehaviorCloning
 
-from .baselines import BehaviorCloning
 from .dataset import DemoDataset
 from .primitives import sample_mixtures
 from .stats import summarize

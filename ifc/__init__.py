@@ -3,6 +3,7 @@
 Pure numpy/scipy: this package never imports MuJoCo.
 """
 
+from .cloning import BehaviorCloning
 from .dictionary import DictionaryFromCoefficients, DictionaryLearner
 from .estimator import DictionaryEstimator, Estimator
 from .features import RBFFeatures
@@ -26,6 +27,6 @@ __all__ = [
     "dictionary_loss", "infer_coefficients", "NotFittedError",
     "relative_l2", "displacement_l2", "match_atoms", "principal_angles",
     "Estimator", "DictionaryEstimator", "OnlineDictionaryLearner",
-    "IncrementalDictionaryLearner", "huber_fit", "lasso_from_stats",
+    "IncrementalDictionaryLearner", "BehaviorCloning", "huber_fit", "lasso_from_stats",
     "sparsest_rotation",
 ]

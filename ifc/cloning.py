@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import RBFFeatures, Trajectory
-from ifc.validation import check_is_fitted, check_nonneg
+from .estimator import Estimator
+from .features import RBFFeatures
+from .trajectory import Trajectory
+from .validation import check_is_fitted, check_nonneg
 
 __all__ = ["BehaviorCloning"]
 
 
-class BehaviorCloning:
+class BehaviorCloning(Estimator):
     """Per-demonstration linear policy on the features, v(q) = W_iᵀ φ(q).
 
     Parameters
