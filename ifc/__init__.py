@@ -17,12 +17,12 @@ from .rotation import sparsest_rotation
 from .simulate import first_order_rollout
 from .steps import dictionary_loss, infer_coefficients
 from .tasks import CostFunction, GradientPolicy, descent_velocity, mix
-from .trajectory import Trajectory
+from .trajectory import Trajectory, unexplained
 from .validation import NotFittedError
 
 __all__ = [
     "RBFFeatures", "CostFunction", "GradientPolicy", "descent_velocity", "mix", "Trajectory",
-    "regression_data", "DemoStats", "demo_stats", "first_order_rollout",
+    "unexplained", "regression_data", "DemoStats", "demo_stats", "first_order_rollout",
     "FlatImitator", "flat_betas", "DictionaryFromCoefficients", "DictionaryLearner",
     "dictionary_loss", "infer_coefficients", "NotFittedError",
     "relative_l2", "displacement_l2", "match_atoms", "principal_angles",

@@ -1,4 +1,8 @@
-"""Trajectory data: what a demonstration records (after imitation's ``data/types.py``)."""
+"""Trajectory data: what a demonstration records, and which of its transitions eq. 1 explains.
+
+After imitation's ``data/types.py``. ``unexplained`` is the one definition of the mask that
+every recorder (the kinematic rollout, the MuJoCo body, the dataset) should build.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +10,16 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["Trajectory"]
+__all__ = ["Trajectory", "unexplained"]
 
 
 @dataclasses.dataclass(frozen=True)
 class Trajectory:
     """One recorded trajectory q_0..q_T of a body driven at a fixed control period.
 
-    ``mask[t]`` marks the transition q_t → q_{t+1} as one the first-order model of equation 1
-    cannot explain (a joint limit was active, or the command was clipped to the actuator
-    range); the regressions drop those samples.
+    ``mask[t]`` marks the transition q_t → q_{t+1} as one the first-order model of eq. 1
+    cannot explain (``unexplained``: a joint limit was active, or the command was clipped to
+    the actuator range); the regressions drop those samples.
     """
 
     positions: np.ndarray
@@ -54,3 +58,12 @@ class Trajectory:
     def __len__(self):
         """The number of transitions T."""
         return self.commands.shape[0]
+
+
+def unexplained(limit, clipped):
+    """Transitions eq. 1 cannot explain: a joint limit was active or the command was clipped.
+
+    ``limit`` and ``clipped`` are bool arrays of one shape, (T,) or (N, T); returns
+    ``limit | clipped``, the ``Trajectory.mask``.
+    """
+    return limit | clipped
