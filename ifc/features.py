@@ -106,7 +106,7 @@ class RBFFeatures:
                                     / self.sigma**2)
 
     def jacobian(self, q):
-        """Jacobian J(q) of φ, rows are ∇φ_f: shape (..., S) → (..., F, S) (equation 1)."""
+        """Jacobian J(q) of φ, rows are ∇φ_f: shape (..., S) → (..., F, S) (eq. 1)."""
         return self.phi_and_jacobian(q)[1]
 
     def phi_and_jacobian(self, q):

@@ -1,4 +1,4 @@
-"""A kinematic first-order demonstrator: explicit Euler on equation 1, with hard walls.
+"""A kinematic first-order demonstrator: explicit Euler on eq. 1, with hard walls.
 
 No physics here; it gives ideal data for tests and for benchmarks of the learners. The
 MuJoCo body lives in ``envs/``.
@@ -15,7 +15,7 @@ __all__ = ["first_order_rollout"]
 
 
 def first_order_rollout(features: RBFFeatures, betas, q0, n_steps, dt=0.02, lam=1.0):
-    """Roll out q_{t+1} = q_t − δt λ J(q_t)ᵀ β_i for N tasks at once (equation 1, discretized).
+    """Roll out q_{t+1} = q_t − δt λ J(q_t)ᵀ β_i for N tasks at once (eq. 1, discretized).
 
     A step that would leave the features' box is stopped at the wall, and the transition is
     marked in the mask: the first-order model does not explain it.

@@ -2,7 +2,7 @@
 
 A primitive task is a column of the dictionary D (F×K); a mixed task has coefficients a (K,)
 and parameter β = D a (section 3.3). The demonstrator and the imitator both move by local
-descent on f: dq/dt = −λ J(q)ᵀ β (equation 1).
+descent on f: dq/dt = −λ J(q)ᵀ β (eq. 1).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def _as_beta(beta, features, name="beta"):
 
 
 def mix(dictionary, coefficients):
-    """Mixed task parameters β = D a (section 3.3).
+    """Mixed task parameters β = D a (section 3.3): eq. 2 with them is eq. 4, Yⁱ = ΦⁱDaⁱ.
 
     Parameters
     ----------
@@ -48,7 +48,7 @@ def mix(dictionary, coefficients):
 
 
 def descent_velocity(features, beta, q, lam=1.0):
-    """The descent command v = −λ J(q)ᵀ β (equation 1).
+    """The descent command v = −λ J(q)ᵀ β (eq. 1).
 
     Parameters
     ----------
@@ -95,7 +95,7 @@ class CostFunction:
 
 
 class GradientPolicy:
-    """The demonstrator's (and imitator's) policy v(q) = −λ J(q)ᵀ β (equation 1).
+    """The demonstrator's (and imitator's) policy v(q) = −λ J(q)ᵀ β (eq. 1).
 
     A plain callable from states (..., S) to velocity commands (..., S). With ``ctrl_range``
     the command is clipped to the actuator range, elementwise; ``raw(q)`` gives it unclipped.
