@@ -393,3 +393,44 @@ def test_sparsest_rotation_undoes_an_unknown_mixing():
     assert np.all(cosine > 1 - 1e-9)
     assert np.allclose(found @ codes.T, dictionary @ coefficients.T)
     assert np.all(zeros >= 50) and np.all(codes > -1e-9)
+
+
+def _every_learner():
+    """One instance of every learner, with some non-default arguments."""
+    from ifc import BehaviorCloning, IncrementalDictionaryLearner, OnlineDictionaryLearner
+    known = np.linalg.qr(np.random.default_rng(20).standard_normal((25, 2)))[0]
+    return [FlatImitator(FEATURES, lam=LAM, ridge=1e-3),
+            DictionaryFromCoefficients(FEATURES, lam=LAM, solver="gradient"),
+            DictionaryLearner(FEATURES, 3, lam=LAM, init=known[:, :1].repeat(3, axis=1),
+                              n_init=2, random_state=0),
+            OnlineDictionaryLearner(FEATURES, 2, lam=LAM, solver="moments"),
+            IncrementalDictionaryLearner(FEATURES, known, n_new=2, lam=LAM),
+            BehaviorCloning(FEATURES, ridge=1e-4)]
+
+
+@pytest.mark.parametrize("model", _every_learner(), ids=lambda m: type(m).__name__)
+def test_every_learner_has_the_estimator_params_contract(model):
+    import inspect
+    params = model.get_params(deep=False)
+    names = [n for n in inspect.signature(type(model).__init__).parameters if n != "self"]
+    assert list(params) == names
+    assert all(params[n] is getattr(model, n) for n in names)
+    clone = type(model)(**params)                          # get_params round-trips
+    assert clone.get_params(deep=False).keys() == params.keys()
+    assert all(clone.get_params(deep=False)[n] is params[n] for n in names)
+    assert model.get_params(deep=True).keys() == params.keys()   # RBFFeatures has no params
+    assert clone.set_params(ridge=0.5) is clone and clone.ridge == 0.5 != model.ridge
+    with pytest.raises(ValueError, match="not a parameter of"):
+        clone.set_params(no_such_parameter=1)
+    text = repr(model)
+    assert text.startswith(f"{type(model).__name__}(features=RBFFeatures(grid=(5, 5)")
+    assert "ridge=0.5" in repr(clone) and "0x" not in text and "random_state=None" not in text
+
+
+def test_repr_shows_only_what_differs_from_the_defaults():
+    model = DictionaryLearner(FEATURES, 3, l1=0.5)
+    assert repr(model) == (f"DictionaryLearner(features={FEATURES!r}, n_components=3, "
+                           f"l1=0.5)")
+    known = np.ones((25, 2))
+    from ifc import IncrementalDictionaryLearner
+    assert "known=array(shape=(25, 2))" in repr(IncrementalDictionaryLearner(FEATURES, known))
