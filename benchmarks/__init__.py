@@ -1,1 +1,1 @@
-"""Speed measurements against the issues' targets, run from a checkout: ``python -m benchmarks.NAME``."""
+"""Speed measurements against the issues' targets: ``python -m benchmarks.NAME`` from a checkout."""

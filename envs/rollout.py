@@ -2,7 +2,7 @@
 
 One record type serves one trajectory (from ``rollout``, through a gymnasium env) and N of
 them (from ``envs.batch``): every array carries the same leading batch axes B, () or (N,).
-``unexplained`` is the one definition of the learners' mask in envs.
+Its mask is ``ifc.unexplained``, the one definition of the learners' mask.
 """
 
 from __future__ import annotations
@@ -11,19 +11,11 @@ import dataclasses
 
 import numpy as np
 
-from ifc import Trajectory
+from ifc import Trajectory, unexplained
 
 from .checks import check_count
 
-__all__ = ["Rollout", "rollout", "unexplained", "clipped_steps"]
-
-
-def unexplained(limit, clipped):
-    """Transitions eq. 1 cannot explain: a joint limit active or the command clipped, bool.
-
-    ``limit | clipped``, for arrays of any (matching) shape, e.g. (T,) or (N, T).
-    """
-    return limit | clipped
+__all__ = ["Rollout", "rollout", "clipped_steps"]
 
 
 def clipped_steps(raw_commands, commands):
@@ -76,7 +68,7 @@ class Rollout:
 
     @property
     def mask(self) -> np.ndarray:
-        """Transitions eq. 1 cannot explain (``unexplained``): limit | clipped, bool (*B, T)."""
+        """Transitions eq. 1 cannot explain (``ifc.unexplained``): bool (*B, T)."""
         return unexplained(self.limit, self.clipped)
 
     def __len__(self) -> int:

@@ -1,4 +1,4 @@
-"""The configuration of a reproduction: every size, noise level and ridge, stored in results.json."""
+"""The configuration of a reproduction: every size, noise level and ridge; kept in results.json."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import RBFFeatures, Trajectory
+from ifc import RBFFeatures, Trajectory, unexplained
 
 from .files import DatasetError, atomic_write, read_npz
 
@@ -67,8 +67,8 @@ class DemoDataset:
 
     @property
     def mask(self):
-        """Transitions the first-order model cannot explain: limit | clipped, (N, T)."""
-        return self.limit | self.clipped
+        """Transitions eq. 1 cannot explain (``ifc.unexplained``): bool (N, T)."""
+        return unexplained(self.limit, self.clipped)
 
     def make_features(self):
         """The RBFFeatures the dictionary is expressed on."""

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ifc import DemoStats, demo_stats
 
 from . import streams
 from .dataset import DemoDataset
 
-__all__ = ["observe", "response_of", "train_stats", "relative_ridge"]
+__all__ = ["observe", "response_of", "train_stats"]
 
 
 def observe(positions, noise, rng):
@@ -33,7 +31,3 @@ def train_stats(train: DemoDataset, noise, level_index, seed, response) -> DemoS
     return demo_stats(None, train.make_features(), train.lam, mask=train.mask, dt=train.dt,
                       positions=observe(train.positions, noise, rng), response=response)
 
-
-def relative_ridge(stats: DemoStats, rel):
-    """An absolute ridge of ``rel`` times the mean diagonal of the Gram matrices."""
-    return rel * float(np.trace(stats.gram, axis1=1, axis2=2).mean()) / stats.n_features

@@ -1,4 +1,4 @@
-"""Progress of a command on stderr: numbered stage messages with the elapsed time, a bar on a tty."""
+"""A command's progress on stderr: numbered stage messages with the elapsed time; a bar on a tty."""
 
 from __future__ import annotations
 

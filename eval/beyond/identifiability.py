@@ -24,7 +24,7 @@ from ifc import DictionaryLearner, match_atoms, principal_angles
 from ifc.rotation import sparsest_rotation
 
 from .. import streams
-from ..observation import relative_ridge, response_of, train_stats
+from ..observation import response_of, train_stats
 from ..plotting import panel_row, save_figure, style_cosine_panel
 from .model_selection import select_roughness
 
@@ -65,9 +65,10 @@ def run_identifiability(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
     out = {"target_cosine": TARGET_COSINE, "l1_relative": VARIANTS["non_negative_sparse"]["l1"],
            "levels": []}
     for index, noise in enumerate(noise_levels):
-        stats = train_stats(dataset, noise, streams.IDENTIFIABILITY_LEVELS + index, config.seed, response_of(dataset))
-        ridge = relative_ridge(stats, config.coef_ridge)
-        scale = relative_ridge(stats, 1.0)
+        stats = train_stats(dataset, noise, streams.IDENTIFIABILITY_LEVELS + index, config.seed,
+                            response_of(dataset))
+        ridge = stats.relative_ridge(config.coef_ridge)
+        scale = stats.relative_ridge(1.0)
         roughness, roughness_rows = select_roughness(dataset, config, noise)
         level = {"noise": noise, "variants": {}, "roughness": roughness,
                  "roughness_selection": roughness_rows}

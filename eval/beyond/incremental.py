@@ -13,7 +13,7 @@ import numpy as np
 from ifc.incremental import IncrementalDictionaryLearner
 
 from .. import streams
-from ..observation import relative_ridge, response_of, train_stats
+from ..observation import response_of, train_stats
 from ..plotting import panel_row, save_figure, style_cosine_panel
 from ..primitives import PRIMITIVES
 
@@ -32,8 +32,9 @@ def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
     names = list(PRIMITIVES)[: true.shape[1]]
     out = {"primitives": names, "levels": []}
     for index, noise in enumerate(noise_levels):
-        stats = train_stats(dataset, noise, streams.INCREMENTAL_LEVELS + index, config.seed, response_of(dataset))
-        ridge = relative_ridge(stats, config.coef_ridge)
+        stats = train_stats(dataset, noise, streams.INCREMENTAL_LEVELS + index, config.seed,
+                            response_of(dataset))
+        ridge = stats.relative_ridge(config.coef_ridge)
         rows = []
         for j in range(true.shape[1]):
             known = np.delete(true, j, axis=1)

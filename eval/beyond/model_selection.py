@@ -16,7 +16,7 @@ import numpy as np
 from ifc import DictionaryLearner, demo_stats, dictionary_loss
 
 from .. import streams
-from ..observation import observe, relative_ridge, response_of
+from ..observation import observe, response_of
 from ..plotting import panel_row, save_figure
 
 __all__ = ["FIGURE", "TITLE", "run_model_selection", "run", "plot_model_selection", "summary",
@@ -64,7 +64,7 @@ def select_roughness(dataset, config, noise, grid=ROUGHNESS_GRID, n_init=1):
     loss at K = ``config.n_components``, on the same split as the model selection; the true
     dictionary is not looked at. Returns (the chosen weight, rows of weight and loss)."""
     stats, first, second, _ = _split(dataset, config, noise)
-    ridge = relative_ridge(stats, config.coef_ridge)
+    ridge = stats.relative_ridge(config.coef_ridge)
     rows = []
     for weight in grid:
         model = DictionaryLearner(dataset.make_features(), config.n_components, ridge=ridge,
@@ -79,7 +79,7 @@ def select_roughness(dataset, config, noise, grid=ROUGHNESS_GRID, n_init=1):
 def _select(dataset, config, ks, noise, n_init):
     """One noise level: the rows (K, losses) and the selected K."""
     stats, first, second, usable = _split(dataset, config, noise)
-    ridge = relative_ridge(stats, config.coef_ridge)
+    ridge = stats.relative_ridge(config.coef_ridge)
     rows, previous = [], None
     for k in sorted((k for k in ks if k <= min(stats.n_features, len(stats))), reverse=True):
         fits = [DictionaryLearner(dataset.make_features(), k, ridge=ridge, n_init=n_init,

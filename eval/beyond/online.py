@@ -17,7 +17,7 @@ from ifc import DictionaryLearner, dictionary_loss, infer_coefficients
 from ifc.online import OnlineDictionaryLearner
 
 from .. import streams
-from ..observation import relative_ridge, response_of, train_stats
+from ..observation import response_of, train_stats
 from ..plotting import plt, save_figure
 from ..stats import summarize
 
@@ -72,7 +72,7 @@ def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
         raise ValueError(f"held_out: expected 0 < held_out < {len(stats)} demonstrations, "
                          f"got {held_out}")
     features, k = dataset.make_features(), config.n_components
-    ridge = relative_ridge(stats, config.coef_ridge)
+    ridge = stats.relative_ridge(config.coef_ridge)
     rows, online, _ = _stream(stats, features, k, ridge, config.seed, batch_size, n_init)
     n_stream = len(stats) - held_out
     _, online_part, batch_part = _stream(stats[np.arange(n_stream)], features, k, ridge,

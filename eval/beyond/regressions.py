@@ -13,11 +13,11 @@ import numpy as np
 
 from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, mix, regression_data,
                  relative_l2)
-from ifc.robust import huber_fit, lasso_from_stats
+from ifc.regularizers import huber_fit, lasso_from_stats
 
 from .. import streams
 from ..body import Body
-from ..observation import observe, relative_ridge, response_of
+from ..observation import observe, response_of
 from ..paper import protocol
 from ..plotting import panel_row, save_figure
 from ..stats import summarize
@@ -59,13 +59,14 @@ def run_regressions(dataset, models, config, body):
     out = {"noise": noise, "glitch_rate": GLITCH_RATE, "glitch_size": GLITCH_SIZE,
            "ridge_relative": RIDGE, "l1_relative": L1, "conditions": {}}
     for condition in ("gaussian", "gaussian_and_glitches"):
-        rng = streams.generator(config.seed, streams.REGRESSIONS, condition == "gaussian_and_glitches")
+        rng = streams.generator(config.seed, streams.REGRESSIONS,
+                                condition == "gaussian_and_glitches")
         seen = observe(p.demo.positions, noise, rng)
         if condition == "gaussian_and_glitches":
             seen = _glitch(seen, rng)
         stats = demo_stats(None, dataset.make_features(), dataset.lam, positions=seen,
                            mask=p.demo.mask, dt=p.demo.dt, response=response_of(dataset))
-        unit = relative_ridge(stats, 1.0)
+        unit = stats.relative_ridge(1.0)
         betas = {
             ("flat", "least_squares"): flat_betas(stats, 1e-9 * unit),
             ("flat", "ridge"): flat_betas(stats, RIDGE * unit),

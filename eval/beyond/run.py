@@ -1,4 +1,4 @@
-"""Running one experiment beyond the paper on a reproduction's folder: section, figure, results.json."""
+"""One experiment beyond the paper run on a reproduction's folder: section, figure, results.json."""
 
 from __future__ import annotations
 

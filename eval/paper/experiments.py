@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, match_atoms, mix,
-                 principal_angles)
+from ifc import (BehaviorCloning, Trajectory, demo_stats, flat_betas, infer_coefficients,
+                 match_atoms, mix, principal_angles)
 
 from .. import streams
-from ..baselines import BehaviorCloning
 from ..config import Config
 from ..dataset import DemoDataset
-from ..observation import observe, relative_ridge, response_of
+from ..observation import observe, response_of
 from .protocol import METHODS, Protocol, example_tasks, protocol
 from .samples import Samples
 
@@ -66,8 +65,8 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
 def _inferred_betas(stats, models, config: Config):
     """Each cost-based method's β for the demonstrations (eqs. 3 and 6): method → (M, F)."""
     d_coef, d_full = models["from_coefficients"], models["full"]
-    coef_ridge = relative_ridge(stats, config.coef_ridge)
-    return {"flat": flat_betas(stats, relative_ridge(stats, config.flat_ridge)),
+    coef_ridge = stats.relative_ridge(config.coef_ridge)
+    return {"flat": flat_betas(stats, stats.relative_ridge(config.flat_ridge)),
             "from_coefficients": mix(d_coef, infer_coefficients(stats, d_coef, coef_ridge)),
             "full": mix(d_full, infer_coefficients(stats, d_full, coef_ridge))}
 

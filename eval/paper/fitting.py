@@ -6,7 +6,7 @@ from ifc import DictionaryFromCoefficients, DictionaryLearner
 
 from ..config import Config
 from ..dataset import DemoDataset
-from ..observation import relative_ridge, response_of, train_stats
+from ..observation import response_of, train_stats
 
 __all__ = ["fit_models", "fit_messages"]
 
@@ -36,7 +36,7 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
             train_stats(train, noise, level_index, config.seed, (1.0,)), train.coefficients)
         say(f"noise {noise:g}: full dictionary learner (4.2)")
         full = DictionaryLearner(features, config.n_components, lam=train.lam,
-                                 ridge=relative_ridge(stats, config.coef_ridge),
+                                 ridge=stats.relative_ridge(config.coef_ridge),
                                  n_init=config.n_init, random_state=config.seed).fit(stats)
         fitted.append({"from_coefficients": from_coef.components_, "full": full.components_,
                        "from_coefficients_first_order": first_order.components_,

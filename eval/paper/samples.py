@@ -1,4 +1,4 @@
-"""samples.npz: the per-trajectory errors and example trajectories, and the one spelling of its keys.
+"""samples.npz: per-trajectory errors and example trajectories, and the one spelling of its keys.
 
 Writers (``paper.experiments``) and readers (the figures and videos) build keys with
 ``error_key`` and ``example_key`` alone, so no one parses a key back.

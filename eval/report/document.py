@@ -1,4 +1,4 @@
-"""report.md and report.html: the results' tables beside the paper's numbers, the figures and videos.
+"""report.md and report.html: the results' tables beside the paper's, the figures and the videos.
 
 Both are rendered from one list of blocks, so they always say the same thing.
 """
