@@ -13,21 +13,23 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+import envs  # noqa: F401 - first: it sets MUJOCO_GL before anything imports MuJoCo
+from eval import pipeline
+from eval.cli import main as cli_main
+from eval.config import Config
+from eval.dataset import save_dataset
+from eval.files import write_json_atomic
+from eval.models import save_models
+from eval.report import make_figures, make_videos
+
 
 def _stages(out: Path, config):
-    from eval import pipeline
-    from eval.dataset import save_dataset
-    from eval.files import write_json_atomic
-    from eval.models import save_models
-    from eval.report import make_figures, make_videos
-
     times = {}
     start = time.perf_counter()
     dataset = pipeline.record(config)
@@ -59,10 +61,6 @@ def main(argv=None):
     parser.add_argument("--out", default="bench_reproduce.json")
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import envs  # noqa: F401  (chooses the GL backend before MuJoCo is imported)
-    from eval.cli import main as cli_main
-    from eval.config import Config
 
     runs, cli_times = [], []
     for _ in range(args.repeats):
