@@ -16,8 +16,9 @@ import os
 import numpy as np
 
 from ifc import RBFFeatures, descent_velocity
+from ifc.validation import check_lam
 
-from .checks import check_count, check_lam
+from .checks import check_count
 from .errors import SimulationInstabilityError
 from .multi import MultiSlider
 from .rollout import Rollout, clipped_steps

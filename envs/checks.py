@@ -1,10 +1,8 @@
-"""Argument checks every envs module shares: a count (an int >= 1) and the gain λ of eq. 1."""
+"""The count check every envs module shares (an int >= a minimum); λ's is ``ifc.validation``'s."""
 
 from __future__ import annotations
 
-import math
-
-__all__ = ["check_count", "check_lam"]
+__all__ = ["check_count"]
 
 
 def check_count(value, name: str, minimum: int = 1, *, expected: str | None = None) -> int:
@@ -18,10 +16,3 @@ def check_count(value, name: str, minimum: int = 1, *, expected: str | None = No
         raise ValueError(f"{name}: expected {expected}, got {value!r}")
     return int(value)
 
-
-def check_lam(lam) -> float:
-    """λ of eq. 1 as a finite float > 0, else ValueError."""
-    lam = float(lam)
-    if not math.isfinite(lam) or lam <= 0:
-        raise ValueError(f"lam: expected a finite value > 0, got {lam}")
-    return lam

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .features import RBFFeatures
+from .validation import check_lam
 
 __all__ = ["CostFunction", "GradientPolicy", "mix", "descent_velocity"]
 
@@ -109,9 +110,7 @@ class GradientPolicy:
     """
 
     def __init__(self, features: RBFFeatures, beta, lam=1.0, ctrl_range=None):
-        lam = float(lam)
-        if not np.isfinite(lam) or lam <= 0:
-            raise ValueError(f"lam: expected a finite value > 0, got {lam}")
+        lam = check_lam(lam)
         self.features = features
         self.beta = _as_beta(beta, features)
         self.lam = lam
