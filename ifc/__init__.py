@@ -7,6 +7,7 @@ from .cloning import BehaviorCloning
 from .dictionary import DictionaryFromCoefficients, DictionaryLearner
 from .estimator import DictionaryEstimator, Estimator
 from .features import RBFFeatures
+from .fields import descent_field, field_error, policy_metric, state_grid
 from .flat import FlatImitator, flat_betas
 from .incremental import IncrementalDictionaryLearner
 from .metrics import displacement_l2, match_atoms, principal_angles, relative_l2
@@ -28,5 +29,5 @@ __all__ = [
     "relative_l2", "displacement_l2", "match_atoms", "principal_angles",
     "Estimator", "DictionaryEstimator", "OnlineDictionaryLearner",
     "IncrementalDictionaryLearner", "BehaviorCloning", "huber_fit", "lasso_from_stats",
-    "sparsest_rotation",
+    "sparsest_rotation", "state_grid", "descent_field", "field_error", "policy_metric",
 ]

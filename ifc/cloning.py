@@ -63,3 +63,8 @@ class BehaviorCloning(Estimator):
         check_is_fitted(self, "coef_")
         weights = self.coef_ if index is None else self.coef_[np.asarray(index)]
         return lambda q: np.einsum("mf,mfs->ms", self.features.phi(q), weights)
+
+    def field(self, q):
+        """Every fitted policy's commands at the same G states q (G, S): (N, G, S)."""
+        check_is_fitted(self, "coef_")
+        return np.einsum("gf,nfs->ngs", self.features.phi(q), self.coef_)

@@ -49,16 +49,25 @@ def displacement_l2(reference, reproduction):
                 / np.linalg.norm(moved.reshape(*q.shape[:-2], -1), axis=-1))
 
 
-def _check_dictionaries(true, learned):
+def _check_dictionaries(true, learned, metric=None):
+    """Both dictionaries as arrays; with a metric M (F, F), seen through M^½ (Euclidean there)."""
     true = np.asarray(true, dtype=float)
     learned = np.asarray(learned, dtype=float)
     if true.ndim != 2 or learned.ndim != 2 or true.shape[0] != learned.shape[0]:
         raise ValueError(f"learned: expected (F, K') with the F of true {true.shape}, "
                          f"got {learned.shape}")
-    return true, learned
+    if metric is None:
+        return true, learned
+    metric = np.asarray(metric, dtype=float)
+    if metric.shape != (true.shape[0],) * 2 or not np.all(np.isfinite(metric)):
+        raise ValueError(f"metric: expected a finite ({true.shape[0]}, {true.shape[0]}) matrix, "
+                         f"got shape {metric.shape}")
+    values, vectors = np.linalg.eigh(0.5 * (metric + metric.T))
+    root = (vectors * np.sqrt(np.clip(values, 0.0, None))) @ vectors.T
+    return root @ true, root @ learned
 
 
-def match_atoms(true, learned):
+def match_atoms(true, learned, metric=None):
     """Match learned atoms to true ones, ignoring order and scale (and sign).
 
     Normalized atoms are paired by ``scipy.optimize.linear_sum_assignment`` on |cosine|.
@@ -67,6 +76,9 @@ def match_atoms(true, learned):
     ----------
     true : array of shape (F, K)
     learned : array of shape (F, K')
+    metric : array of shape (F, F) or None
+        An inner product xᵀMy to measure cosines in (e.g. ``fields.policy_metric``);
+        default the Euclidean one.
 
     Returns
     -------
@@ -77,7 +89,7 @@ def match_atoms(true, learned):
     scale : array of shape (min(K, K'),)
         The least-squares factor c with true[:, j] ≈ c · learned[:, order[j]] (sign included).
     """
-    true, learned = _check_dictionaries(true, learned)
+    true, learned = _check_dictionaries(true, learned, metric)
     tn = true / np.maximum(np.linalg.norm(true, axis=0), 1e-300)
     ln = learned / np.maximum(np.linalg.norm(learned, axis=0), 1e-300)
     cos = np.abs(tn.T @ ln)
@@ -87,11 +99,11 @@ def match_atoms(true, learned):
     return cols, cos[rows, cols], scale
 
 
-def principal_angles(true, learned):
+def principal_angles(true, learned, metric=None):
     """Principal angles (radians, descending) between span(true) and span(learned).
 
     Without constraints on A the full learner is identifiable only up to an invertible K×K
-    mixing, so the span is what it can recover.
+    mixing, so the span is what it can recover. ``metric``: as in ``match_atoms``.
     """
-    true, learned = _check_dictionaries(true, learned)
+    true, learned = _check_dictionaries(true, learned, metric)
     return subspace_angles(true, learned)
