@@ -1,10 +1,10 @@
-"""Summaries of error samples: mean, median and a bootstrap 95% confidence interval."""
+"""Summaries of error samples: mean, median, bootstrap 95% intervals, and paired ratios."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["summarize"]
+__all__ = ["summarize", "paired_ratio"]
 
 
 def summarize(errors, prefix, seed=0, n_boot=2000):
@@ -30,3 +30,26 @@ def summarize(errors, prefix, seed=0, n_boot=2000):
                 f"{prefix}_ci95": [float(np.percentile(means, 2.5)),
                                    float(np.percentile(means, 97.5))]})
     return out
+
+
+def paired_ratio(numerator, denominator, seed=0, n_boot=2000):
+    """mean(numerator) / mean(denominator) of paired samples, with a paired bootstrap 95% CI.
+
+    The two arrays hold one error per task (or trajectory) for two methods; each bootstrap
+    draw resamples the pairs together. A non-finite sample makes the ratio None (JSON null).
+    """
+    numerator = np.asarray(numerator, dtype=float).reshape(-1)
+    denominator = np.asarray(denominator, dtype=float).reshape(-1)
+    if numerator.shape != denominator.shape or numerator.size == 0:
+        raise ValueError(f"denominator: expected {numerator.shape} paired samples, got "
+                         f"{denominator.shape}")
+    if not (np.all(np.isfinite(numerator)) and np.all(np.isfinite(denominator))):
+        return {"ratio": None, "ci95": [None, None], "n": int(numerator.size)}
+    rng = np.random.default_rng(seed)
+    rows = rng.integers(0, numerator.size, (n_boot, numerator.size))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = numerator[rows].mean(axis=1) / denominator[rows].mean(axis=1)
+        ratio = numerator.mean() / denominator.mean()
+    return {"ratio": float(ratio), "ci95": [float(np.percentile(ratios, 2.5)),
+                                            float(np.percentile(ratios, 97.5))],
+            "n": int(numerator.size)}

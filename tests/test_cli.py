@@ -72,6 +72,26 @@ def test_reproduce_writes_the_schema(quick_results):
     assert "0.001127" in report and "Experiment 4.2" in report
 
 
+def test_reproduce_reports_the_policy_field_and_a_stand_still_row(quick_results):
+    results = json.loads((quick_results / "results.json").read_text())
+    for level in results["levels"]:
+        exp42 = level["experiment_4_2"]
+        for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+            assert exp42[method]["policy_field"]["field_error_mean"] >= 0
+        still = exp42["stand_still"]
+        assert still["policy_field"]["field_error_mean"] == 1.0
+        assert still["new_start"]["disp_l2_mean"] == pytest.approx(1.0)
+        assert 0 < still["new_start"]["rel_l2_mean"] < 1
+        ratio = exp42["ratios"]["full/stand_still"]["new_start_rel_l2"]
+        assert ratio["ratio"] == pytest.approx(exp42["full"]["new_start"]["rel_l2_mean"]
+                                               / still["new_start"]["rel_l2_mean"])
+        assert ratio["ci95"][0] <= ratio["ratio"] <= ratio["ci95"][1]
+        angles = exp42["full"]["fit"]["dictionary"]["principal_angles_deg_policy_metric"]
+        assert len(angles) == results["config"]["n_components"]
+    report = (quick_results / "report.md").read_text()
+    assert "stand still (reference)" in report and "policy-field error" in report
+
+
 def test_reproduce_is_deterministic(quick_results, tmp_path):
     again = tmp_path / "again"
     result = run("reproduce", "--quick", "--no-videos", "--out", str(again))

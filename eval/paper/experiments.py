@@ -15,25 +15,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import (BehaviorCloning, Trajectory, demo_stats, flat_betas, infer_coefficients,
-                 match_atoms, mix, principal_angles)
+from ifc import (BehaviorCloning, Trajectory, demo_stats, descent_field, field_error,
+                 flat_betas, infer_coefficients, match_atoms, mix, policy_metric,
+                 principal_angles, state_grid)
 
 from .. import streams
 from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observe, response_of
-from .protocol import METHODS, Protocol, example_tasks, protocol
-from .samples import Samples
+from ..stats import paired_ratio
+from .protocol import (FIELD_GRID, METHODS, PAIRS, STAND_STILL, Protocol, example_tasks,
+                       protocol)
+from .samples import Samples, error_key
 
 __all__ = ["experiment_4_1", "experiment_4_2", "evaluate", "evaluate_messages"]
 
 
-def dictionary_report(true, learned):
-    """A learned dictionary against the demonstrator's: matched atoms and principal angles."""
+def dictionary_report(true, learned, features):
+    """A learned dictionary against the demonstrator's: matched atoms and principal angles,
+    Euclidean and in the policy metric M = mean_q J Jᵀ (``ifc.fields``), where a direction
+    counts as much as the policy uses it."""
     order, cosine, scale = match_atoms(true, learned)
+    metric = policy_metric(features, state_grid(features, FIELD_GRID))
+    _, cosine_policy, _ = match_atoms(true, learned, metric)
     return {"matched_order": order.tolist(), "cosine": cosine.tolist(),
             "scale": scale.tolist(),
-            "principal_angles_deg": np.degrees(principal_angles(true, learned)).tolist()}
+            "principal_angles_deg": np.degrees(principal_angles(true, learned)).tolist(),
+            "cosine_policy_metric": cosine_policy.tolist(),
+            "principal_angles_deg_policy_metric": np.degrees(
+                principal_angles(true, learned, metric)).tolist()}
 
 
 def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Samples, level,
@@ -49,7 +59,7 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
                                    reproduction=rep_train.positions),
            "test": samples.errors(level, "4.1", "test", reference=p.ref_test.positions,
                                   reproduction=rep_test.positions),
-           "dictionary": dictionary_report(train.dictionary, d_coef)}
+           "dictionary": dictionary_report(train.dictionary, d_coef, train.make_features())}
     out["first_order_model"] = {
         split: samples.errors(level, "4.1", "first_order", split, reference=ref.positions,
                               reproduction=body.run_betas(mix(d_first, coef),
@@ -87,6 +97,7 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     cloner = BehaviorCloning(features, ridge=config.flat_ridge).fit(
         [Trajectory(demo_seen[i], demo.commands[i], demo.mask[i], demo.dt)
          for i in range(n_test)])
+    field_errors = _fields(features, train.lam, betas, cloner, p.test_betas)
     out = {}
     for method in METHODS:
         if method == "behavior_cloning":
@@ -101,7 +112,8 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
                                          reference=demo.positions, reproduction=same.positions),
             "new_start": samples.errors(level, "4.2", method, "new_start",
                                         reference=p.ref_new.positions,
-                                        reproduction=new.positions)}
+                                        reproduction=new.positions),
+            "policy_field": samples.field_errors(level, method, field_errors[method])}
         if shown is not None:
             samples.example(method, "same_start", value=same.positions[shown])
             samples.example(method, "new_start", value=new.positions.reshape(
@@ -111,8 +123,42 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     out["full"]["fit"] = {
         "loss": models["loss"], "relative_loss": models["relative_loss"],
         "n_iter": models["n_iter"],
-        "dictionary": dictionary_report(train.dictionary, models["full"])}
+        "dictionary": dictionary_report(train.dictionary, models["full"], features)}
+    out[STAND_STILL] = _stand_still(p, samples, level, n_test)
+    out["ratios"] = {f"{a}/{b}": _ratios(samples, level, a, b) for a, b in PAIRS}
     return out
+
+
+def _fields(features, lam, betas, cloner, true_betas):
+    """Each method's policy-field error per task against the true tasks: method → (M,)."""
+    grid = state_grid(features, FIELD_GRID)
+    reference = descent_field(features, true_betas, grid, lam)
+    fields = {m: descent_field(features, b, grid, lam) for m, b in betas.items()}
+    fields["behavior_cloning"] = cloner.field(grid)
+    return {m: field_error(reference, fields[m]) for m in METHODS}
+
+
+def _stand_still(p: Protocol, samples: Samples, level, n_test):
+    """The reference row: trajectories that stay at their start; field error 1 per task."""
+    def still(positions):
+        return np.broadcast_to(positions[:, :1], positions.shape)
+    return {"same_start": samples.errors(level, "4.2", STAND_STILL, "same_start",
+                                         reference=p.demo.positions,
+                                         reproduction=still(p.demo.positions)),
+            "new_start": samples.errors(level, "4.2", STAND_STILL, "new_start",
+                                        reference=p.ref_new.positions,
+                                        reproduction=still(p.ref_new.positions)),
+            "policy_field": samples.field_errors(level, STAND_STILL, np.ones(n_test))}
+
+
+def _ratios(samples: Samples, level, numerator, denominator):
+    """Paired ratios of two rows' mean errors: new-start rel L2 and policy-field error."""
+    def errors(method, start, metric):
+        return samples.arrays[error_key(level, "4.2", method, start, metric=metric)]
+    return {"new_start_rel_l2": paired_ratio(errors(numerator, "new_start", "rel_l2"),
+                                             errors(denominator, "new_start", "rel_l2")),
+            "policy_field": paired_ratio(errors(numerator, "policy_field", "field_error"),
+                                         errors(denominator, "policy_field", "field_error"))}
 
 
 def evaluate_messages(config: Config) -> int:

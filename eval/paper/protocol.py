@@ -13,13 +13,24 @@ from ..config import Config
 from ..dataset import DemoDataset
 from ..primitives import sample_mixtures
 
-__all__ = ["PAPER", "METHODS", "N_EXAMPLES", "Protocol", "protocol", "example_tasks"]
+__all__ = ["PAPER", "METHODS", "STAND_STILL", "PAIRS", "FIELD_GRID", "N_EXAMPLES", "Protocol",
+           "protocol", "example_tasks"]
 
 PAPER = {"experiment_4_1": {"train": {"rel_l2_mean": 0.001127}, "test": {"rel_l2_mean": 0.002675}}}
 """The paper's numbers (section 4.1); it reports none for 4.2."""
 
 METHODS = ("flat", "from_coefficients", "full", "behavior_cloning")
 """The imitators of 4.2, in table order."""
+
+STAND_STILL = "stand_still"
+"""4.2's reference row: the imitator that never moves (rel L2 from its start, field error 1)."""
+
+PAIRS = (("full", "flat"), ("full", "from_coefficients"), ("full", "behavior_cloning"),
+         *((method, STAND_STILL) for method in METHODS))
+"""The paired ratios 4.2 reports at each level (numerator, denominator)."""
+
+FIELD_GRID = 41
+"""Points per axis of the grid the policy-field error is measured on (``ifc.fields``)."""
 
 N_EXAMPLES = 4
 """Tasks whose trajectories are kept for the figures and videos."""

@@ -37,6 +37,11 @@ class Samples:
         self.arrays[error_key(level, experiment, *path, metric="disp_l2")] = disp
         return {**summarize(rel, "rel_l2"), **summarize(disp, "disp_l2")}
 
+    def field_errors(self, level, method, errors):
+        """Summary of 4.2's policy-field errors (M,) of ``method``; the raw errors are kept."""
+        self.arrays[error_key(level, "4.2", method, "policy_field", metric="field_error")] = errors
+        return summarize(errors, "field_error")
+
     def example(self, *path, value):
         """Keep an example array under ``example_key(*path)``."""
         self.arrays[example_key(*path)] = value

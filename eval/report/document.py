@@ -8,12 +8,13 @@ from __future__ import annotations
 import html
 
 from ..beyond import SECTIONS, summary_lines
-from ..paper import METHODS, PAPER
+from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
 
 __all__ = ["report_blocks", "render_markdown", "render_html"]
 
 _METHOD_NAMES = {"flat": "flat imitator", "from_coefficients": "dictionary from coefficients (4.1)",
-                 "full": "full dictionary learner", "behavior_cloning": "behavior cloning"}
+                 "full": "full dictionary learner", "behavior_cloning": "behavior cloning",
+                 STAND_STILL: "stand still (reference)"}
 
 
 def _fmt(value):
@@ -26,6 +27,13 @@ def _cell(summary, prefix):
     lo, hi = summary[f"{prefix}_ci95"]
     return (f"{_fmt(summary[f'{prefix}_mean'])} [{_fmt(lo)}, {_fmt(hi)}] "
             f"(median {_fmt(summary[f'{prefix}_median'])})")
+
+
+def _ratio(r):
+    """A paired ratio with its bootstrap 95% CI."""
+    if r["ratio"] is None:
+        return "n/a"
+    return f"{_fmt(r['ratio'])} [{_fmt(r['ci95'][0])}, {_fmt(r['ci95'][1])}]"
 
 
 def report_blocks(results, figures=(), videos=()):
@@ -70,22 +78,37 @@ def report_blocks(results, figures=(), videos=()):
                ("p", "The paper reports no numbers here. Same start: from the demonstrator's "
                      f"start; new start: from {config['n_new_starts']} random starts per task. "
                      "Behavior cloning regresses the recorded commands, which carry no "
-                     "observation noise; the other methods see only the (noisy) positions.")]
+                     "observation noise; the other methods see only the (noisy) positions. "
+                     "The policy-field error compares the commanded velocity field with the "
+                     "demonstrator's over a grid of the whole state square, "
+                     "√(mean ‖v̂ − v‖²) / √(mean ‖v‖²) per task: 0 is exact, standing "
+                     "still scores 1. The stand-still row is what never moving scores.")]
     for level in levels:
         blocks.append(("h3", f"Observation noise σ = {level['noise']:g}"))
         rows = []
-        for method in METHODS:
-            r = level["experiment_4_2"][method]
-            rows.append([_METHOD_NAMES[method], _cell(r["same_start"], "rel_l2"),
-                         _cell(r["same_start"], "disp_l2"), _cell(r["new_start"], "rel_l2"),
-                         _cell(r["new_start"], "disp_l2")])
-        blocks.append(("table", ["method", "same start rel L2", "same start disp L2",
-                                 "new start rel L2", "new start disp L2"], rows))
+        exp42 = level["experiment_4_2"]
+        for method in (*METHODS, STAND_STILL):
+            r = exp42[method]
+            rows.append([_METHOD_NAMES[method], _cell(r["policy_field"], "field_error"),
+                         _cell(r["same_start"], "rel_l2"), _cell(r["same_start"], "disp_l2"),
+                         _cell(r["new_start"], "rel_l2"), _cell(r["new_start"], "disp_l2")])
+        blocks.append(("table", ["method", "policy-field error", "same start rel L2",
+                                 "same start disp L2", "new start rel L2", "new start disp L2"],
+                       rows))
+        blocks.append(("table", ["paired ratio of means", "policy-field error",
+                                 "new start rel L2"],
+                       [[f"{_METHOD_NAMES[a]} ÷ {_METHOD_NAMES[b]}",
+                         _ratio(exp42["ratios"][f"{a}/{b}"]["policy_field"]),
+                         _ratio(exp42["ratios"][f"{a}/{b}"]["new_start_rel_l2"])]
+                        for a, b in PAIRS]))
         fit = level["experiment_4_2"]["full"]["fit"]
         angles = fit["dictionary"]["principal_angles_deg"]
+        policy = fit["dictionary"]["principal_angles_deg_policy_metric"]
         blocks.append(("p", f"Full learner: {fit['n_iter']} iterations, loss/‖Y‖² = "
                             f"{_fmt(fit['relative_loss'])}; principal angles to the "
-                            f"demonstrator's span {', '.join(f'{a:.1f}°' for a in angles)}."))
+                            f"demonstrator's span {', '.join(f'{a:.1f}°' for a in angles)} "
+                            "(in the policy metric M = mean JJᵀ: "
+                            f"{', '.join(f'{a:.1f}°' for a in policy)})."))
     beyond = summary_lines(results)
     if beyond:
         blocks.append(("h2", "Beyond the paper"))
