@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from envs.batch import batch_policy_rollout, batch_rollout
-from envs.model import velocity_response
+from envs.model import build_model, velocity_response
 
 __all__ = ["Body"]
 
@@ -42,3 +42,9 @@ class Body:
     def response(self):
         """The body's velocity-response taps (``velocity_response``)."""
         return np.array(velocity_response())
+
+    @staticmethod
+    def ctrl_range():
+        """The actuators' ctrlrange, [[lo, hi]] per axis in m/s, shape (2, 2), from the MJCF."""
+        model, index = build_model()
+        return model.actuator_ctrlrange[index.ctrl[0]].copy()

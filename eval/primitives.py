@@ -10,7 +10,8 @@ import numpy as np
 
 from ifc import RBFFeatures
 
-__all__ = ["PRIMITIVES", "default_dictionary", "sample_mixtures"]
+__all__ = ["PRIMITIVES", "MIXTURE_SIZES", "MIXTURE_WEIGHTS", "default_dictionary",
+           "sample_mixtures"]
 
 
 def _bump(center, width):
@@ -28,6 +29,11 @@ PRIMITIVES = {
 }
 """Name → h_k(μ): the objective each primitive's cost follows, on points (..., 2)."""
 
+MIXTURE_SIZES = (2, 3)
+"""Atoms a mixed task combines, fewest and most (at most K)."""
+MIXTURE_WEIGHTS = (0.5, 1.5)
+"""The range of a mixed task's positive weights."""
+
 
 def default_dictionary(features: RBFFeatures | None = None, scale=0.12):
     """The demonstrator's dictionary D, shape (F, 6), columns in the order of PRIMITIVES.
@@ -42,12 +48,16 @@ def default_dictionary(features: RBFFeatures | None = None, scale=0.12):
     return scale * np.stack([a / np.abs(a).max() for a in atoms], axis=1)
 
 
-def sample_mixtures(rng: np.random.Generator, n, n_components=6, n_active=(2, 3),
-                    weights=(0.5, 1.5)):
+def sample_mixtures(rng: np.random.Generator, n, n_components=6, n_active=None,
+                    weights=MIXTURE_WEIGHTS):
     """Coefficients of n mixed tasks: 2 or 3 primitives each, positive uniform weights.
 
-    Returns an array of shape (n, n_components) with n_active[0]..n_active[-1] non-zeros a row.
+    ``n_active`` defaults to MIXTURE_SIZES, each capped at ``n_components`` (a dictionary of
+    one or two atoms mixes all of them). Returns an array of shape (n, n_components) with
+    n_active[0]..n_active[-1] non-zeros a row.
     """
+    if n_active is None:
+        n_active = tuple(min(size, n_components) for size in MIXTURE_SIZES)
     low, high = min(n_active), max(n_active)
     if not 1 <= low <= high <= n_components:
         raise ValueError(f"n_active: expected counts within [1, {n_components}], got {n_active}")
