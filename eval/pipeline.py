@@ -14,7 +14,8 @@ from .config import Config, config_dict
 from .dataset import DemoDataset
 from .files import atomic_write, finite_json
 from .paper import PAPER, evaluate, fit_models
-from .primitives import PRIMITIVES, default_dictionary, sample_mixtures
+from .dictionary_file import DemonstratorDictionary, default_demonstrator
+from .primitives import sample_mixtures
 
 __all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
 
@@ -32,13 +33,18 @@ def versions():
             "gymnasium": gymnasium.__version__}
 
 
-def record(config: Config, body=None) -> DemoDataset:
+def record(config: Config, body=None, demonstrator: DemonstratorDictionary | None = None
+           ) -> DemoDataset:
     """Record the training demonstrations on the MuJoCo body through the batched path.
 
-    Their tasks and starts are stream ``RECORD``.
+    The demonstrator mixes the atoms of ``demonstrator`` (default: ``default_demonstrator``,
+    the PRIMITIVES); their names and provenance go into the dataset's meta. Its tasks and
+    starts are stream ``RECORD``.
     """
     features = RBFFeatures()
-    dictionary = default_dictionary(features)
+    if demonstrator is None:
+        demonstrator = default_demonstrator(features)
+    dictionary = demonstrator.dictionary
     rng = streams.generator(config.seed, streams.RECORD)
     coefficients = sample_mixtures(rng, config.n_train, dictionary.shape[1])
     starts = rng.uniform(0, 1, (config.n_train, 2))
@@ -49,7 +55,8 @@ def record(config: Config, body=None) -> DemoDataset:
         coefficients=coefficients, dictionary=dictionary, lam=config.lam, dt=run.dt,
         features={"grid": features.grid, "sigma": features.sigma,
                   "low": features.low.tolist(), "high": features.high.tolist()},
-        meta={"env_id": ENV_ID, "seed": config.seed, "primitives": list(PRIMITIVES),
+        meta={"env_id": ENV_ID, "seed": config.seed, "primitives": list(demonstrator.names),
+              "dictionary": demonstrator.provenance(),
               "velocity_response": [float(h) for h in body.response],
               "versions": versions()})
 
@@ -73,6 +80,7 @@ def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, 
         "dataset": {"env_id": dataset.meta.get("env_id"), "dt": dataset.dt,
                     "velocity_response": dataset.meta.get("velocity_response"),
                     "n_demonstrations": len(dataset),
+                    "dictionary": dataset.meta.get("dictionary"),
                     "masked_fraction": float(dataset.mask.mean())},
         "versions": versions(),
     }

@@ -1,4 +1,4 @@
-"""Incremental discovery: each primitive in turn is withheld and learned beside the other five.
+"""Incremental discovery: each primitive in turn is withheld and learned beside the others.
 
 A new atom is determined only up to what the known atoms already span: with free
 coefficients, d and d + D_known r explain the demonstrations equally well. So the recovered
@@ -15,11 +15,17 @@ from ifc.incremental import IncrementalDictionaryLearner
 from .. import streams
 from ..observation import response_of, train_stats
 from ..plotting import panel_row, save_figure, style_cosine_panel
-from ..primitives import PRIMITIVES
 
 __all__ = ["FIGURE", "TITLE", "run_incremental", "run", "plot_incremental", "summary"]
 
 FIGURE, TITLE = "fig9_incremental.png", "Incremental discovery of a withheld primitive"
+
+
+def _the_others(n_atoms):
+    """The other atoms, counted in words: "the other five" beside one of the six PRIMITIVES."""
+    n = n_atoms - 1
+    return "the other " + (("one", "two", "three", "four", "five")[n - 1] if 1 <= n <= 5
+                           else str(n))
 
 
 def _cosine(a, b):
@@ -29,7 +35,8 @@ def _cosine(a, b):
 def run_incremental(dataset, config, noise_levels=(0.0, 0.0005), n_init=3):
     """Cosines of each withheld primitive, learned with free and non-negative coefficients."""
     features, true = dataset.make_features(), dataset.dictionary
-    names = list(PRIMITIVES)[: true.shape[1]]
+    k = true.shape[1]
+    names = list(dataset.meta.get("primitives") or [f"atom {j + 1}" for j in range(k)])
     out = {"primitives": names, "levels": []}
     for index, noise in enumerate(noise_levels):
         stats = train_stats(dataset, noise, streams.INCREMENTAL_LEVELS + index, config.seed,
@@ -68,7 +75,8 @@ def plot_incremental(section, path):
             ax.bar(x + (j - 1) * 0.27, [r[key] for r in rows], 0.27, label=label)
         ax.set_xticks(x, [r["withheld"].replace("_", "\n") for r in rows], fontsize=8)
         style_cosine_panel(ax, "|cosine| to the withheld primitive", level["noise"])
-    fig.suptitle("Incremental discovery: one primitive withheld, learned beside the other five")
+    fig.suptitle("Incremental discovery: one primitive withheld, learned beside "
+                 + _the_others(len(levels[0]["rows"]) if levels else 6))
     save_figure(fig, path)
 
 
@@ -88,5 +96,6 @@ def summary(section):
                      f"coefficients), whole atoms at "
                      f"{min(r['non_negative_cosine'] for r in rows):.2f}–"
                      f"{max(r['non_negative_cosine'] for r in rows):.2f} (non-negative)")
-    return ("Each primitive withheld in turn and learned beside the other five: "
+    n_atoms = len(section["levels"][0]["rows"]) if section["levels"] else 6
+    return (f"Each primitive withheld in turn and learned beside {_the_others(n_atoms)}: "
             + "; ".join(parts) + ".")

@@ -1,18 +1,21 @@
 """Robustness curves: experiment 4.2's error from new starts against noise, N and T.
 
-Each point records its own training set on the MuJoCo body, fits the learners and runs the
-imitation protocol, for several seeds; the band is the 95% t-interval of the per-seed means.
+Each point records its own training set on the MuJoCo body, with the reproduction's
+dictionary, fits the learners and runs the imitation protocol, for several seeds; the band is
+the 95% t-interval of the per-seed means.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 from scipy import stats as scipy_stats
 
 from ..body import Body
 from ..config import Config
+from ..dictionary_file import from_dataset
 from ..paper import METHODS, evaluate, fit_models
 from ..pipeline import record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
@@ -112,8 +115,9 @@ def run(rep, quick=False, progress=None):
     """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
     config = rep.config
     base_point = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else BASE
+    like_it = functools.partial(record, demonstrator=from_dataset(rep.dataset))
     return run_robustness(
-        config, record, Body.for_dataset,
+        config, like_it, Body.for_dataset,
         seeds=(config.seed,) if quick else tuple(config.seed + i for i in range(3)),
         axes=QUICK_AXES if quick else AXES, base_point=base_point, progress=progress)
 

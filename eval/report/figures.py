@@ -11,7 +11,6 @@ from ifc import match_atoms
 from ..models import model_key
 from ..paper import METHODS, error_key
 from ..plotting import METHOD_LABELS, plt, save_figure
-from ..primitives import PRIMITIVES
 from .results_dir import ResultsDir
 
 __all__ = ["FIGURES", "make_figures"]
@@ -61,7 +60,7 @@ def figure_dictionaries(res: ResultsDir, path):
         rows.append((name, matched, cosine))
     k = true.shape[1]
     fig, axes = plt.subplots(3, k, figsize=(2.3 * k + 1.2, 7.4), constrained_layout=True)
-    names = list(PRIMITIVES)
+    names = res.dataset.meta.get("primitives") or []   # as recorded: PRIMITIVES or atom j
     for r, (label, dictionary, cosine) in enumerate(rows):
         maps = [res.cost_map(dictionary[:, j]) for j in range(k)]
         vmax = max(np.abs(m).max() for m in maps) or 1.0
