@@ -8,12 +8,16 @@ import math
 import sys
 from pathlib import Path
 
+from ifc import RBFFeatures
+
 from . import pipeline
 from .beyond import SECTIONS
 from .beyond.robustness import n_points
 from .beyond.run import run_section
+from .body import Body
 from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
+from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, staged_directory, write_json_atomic
 from .models import load_models, save_models
 from .paper import evaluate_messages, fit_messages
@@ -73,19 +77,33 @@ def _config_options(parser):
     parser.add_argument("--n-steps", type=_int_in("--n-steps", 2, 100_000), metavar="T",
                         help="control steps per trajectory (default 100)")
     parser.add_argument("--n-components", type=_int_in("--n-components", 1, 25), metavar="K",
-                        help="primitives the learners look for (default 6)")
+                        help="primitives the learners look for (default: the "
+                             "demonstrator's K, 6 for the default dictionary)")
     parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
                         help="observation noise levels, state units (default 0,0.0005,0.002)")
 
 
-def _config(args) -> Config:
+def _dictionary_option(parser):
+    parser.add_argument("--dictionary", type=Path, metavar="PATH",
+                        help="the demonstrator's dictionary, an .npy/.npz array (F, K) on "
+                             "the 5×5 RBF grid (default: the six PRIMITIVES); scaled down "
+                             "if its speeds exceed the actuators' range")
+
+
+def _config(args, n_atoms=Config.n_components) -> Config:
+    """The Config the options give; K defaults to the demonstrator's ``n_atoms``."""
     values = dict(QUICK) if args.quick else {}
+    values["n_components"] = n_atoms
     for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
                           ("n_components", "n_components"), ("noise_levels", "noise")):
         if getattr(args, option) is not None:
             values[field] = getattr(args, option)
     config = Config(seed=args.seed, **values)
     if config.n_components > config.n_train:
+        if args.n_components is None:   # K is the dictionary's
+            raise UsageError(f"--dictionary: {config.n_components} atoms, more than the N = "
+                             f"{config.n_train} training demonstrations; expected K <= N "
+                             f"(or pass --n-components)")
         raise UsageError(f"--n-components: expected K <= N = {config.n_train} "
                          f"training demonstrations, got {config.n_components}")
     return config
@@ -98,9 +116,11 @@ def _parser():
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="results directory (default ./results), replaced only when complete")
     p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _dictionary_option(p)
     _config_options(p)
     p = sub.add_parser("record", help="record the training demonstrations")
     p.add_argument("--out", type=Path, default=Path("results/demos.npz"))
+    _dictionary_option(p)
     _config_options(p)
     p = sub.add_parser("fit", help="fit the learners on a dataset")
     p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"))
@@ -140,6 +160,25 @@ def _check_dataset_matches(dataset, config: Config):
             f"seed {config.seed}; pass the same options as to 'ifc-bench record'")
 
 
+def _demonstrator(args, lam):
+    """The --dictionary file, read and fitted to the actuators; None without the option."""
+    if args.dictionary is None:
+        return None
+    try:
+        return load_dictionary(args.dictionary, RBFFeatures(), Body.ctrl_range(), lam)
+    except DictionaryFileError as exc:
+        raise UsageError(f"--dictionary: {exc}") from None
+
+
+def _scaling_note(demonstrator):
+    """One line on stderr when the --dictionary atoms were scaled to the actuators."""
+    if demonstrator is not None and demonstrator.scale != 1.0:
+        print(f"ifc-bench: note: --dictionary: {demonstrator.source}'s mixtures can ask for "
+              f"{demonstrator.speed_bound:.3g} m/s, beyond the actuators' range "
+              f"{Body.ctrl_range()[0].tolist()} m/s; its atoms are scaled by "
+              f"{demonstrator.scale:.4g} to the default dictionary's margin", file=sys.stderr)
+
+
 def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
     if figures:
         make_figures(out)
@@ -171,22 +210,27 @@ def _run(args):
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
-    config = _config(args)
+    dataset = demonstrator = None
+    if args.command in ("fit", "evaluate"):
+        dataset = load_dataset(args.dataset)
+        config = _config(args, dataset.dictionary.shape[1])
+        _check_dataset_matches(dataset, config)
+    else:  # record, reproduce: the dictionary is checked before any work
+        demonstrator = _demonstrator(args, Config.lam)
+        config = (_config(args) if demonstrator is None
+                  else _config(args, demonstrator.dictionary.shape[1]))
+        _scaling_note(demonstrator)
     if args.command == "record":
         progress = Progress(1)
-        dataset = pipeline.record(config)
+        dataset = pipeline.record(config, demonstrator=demonstrator)
         save_dataset(args.out, dataset)
         progress(f"recorded {len(dataset)} demonstrations → {args.out}")
     elif args.command == "fit":
-        dataset = load_dataset(args.dataset)
-        _check_dataset_matches(dataset, config)
         progress = Progress(fit_messages(config) + 1)
         fitted = pipeline.fit(dataset, config, progress)
         save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
-        dataset = load_dataset(args.dataset)
-        _check_dataset_matches(dataset, config)
         fitted = load_models(args.models, config)
         progress = Progress(evaluate_messages(config) + 1)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
@@ -199,7 +243,7 @@ def _run(args):
         progress = Progress(1 + fit_messages(config) + evaluate_messages(config) + 1
                             + (not args.no_videos) + 1)
         with staged_directory(args.out) as stage:
-            dataset = pipeline.record(config)
+            dataset = pipeline.record(config, demonstrator=demonstrator)
             save_dataset(stage / "demos.npz", dataset)
             progress(f"recorded {len(dataset)} demonstrations")
             fitted = pipeline.fit(dataset, config, progress)
