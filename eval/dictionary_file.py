@@ -1,4 +1,4 @@
-"""The demonstrator's dictionary: the default, or a user's .npy/.npz read, checked and fitted to the actuators."""
+"""The demonstrator's dictionary: the default, or a user's file checked against the actuators."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import io
 from pathlib import Path
 
 import numpy as np
+
+from ifc import state_grid
 
 from .primitives import MIXTURE_SIZES, MIXTURE_WEIGHTS, PRIMITIVES, default_dictionary
 
@@ -54,8 +56,7 @@ def mixture_speed_bound(features, dictionary, lam=1.0, resolution=_RESOLUTION):
     per-atom |command|s. The bound is that, maximized over a ``resolution``² grid of the
     features' box (the state space). Returns one value per axis, shape (S,).
     """
-    axes = [np.linspace(lo, hi, resolution) for lo, hi in zip(features.low, features.high)]
-    q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, features.n_states)
+    q = state_grid(features, resolution)
     per_atom = np.abs(lam * np.einsum("pfs,fk->psk", features.jacobian(q), dictionary))
     n_active = min(max(MIXTURE_SIZES), dictionary.shape[1])
     largest = np.sort(per_atom, axis=-1)[..., -n_active:].sum(axis=-1)

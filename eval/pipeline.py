@@ -12,9 +12,9 @@ from . import streams
 from .body import Body
 from .config import Config, config_dict
 from .dataset import DemoDataset
+from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
 from .paper import PAPER, evaluate, fit_models
-from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .primitives import sample_mixtures
 
 __all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
