@@ -18,8 +18,9 @@ from .body import Body
 from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
-from .files import DatasetError, staged_directory, write_json_atomic
+from .files import DatasetError, write_json_atomic
 from .models import load_models, save_models
+from .output import OutputError, claim, staged_directory
 from .paper import evaluate_messages, fit_messages
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
@@ -114,7 +115,10 @@ def _parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     p = sub.add_parser("reproduce", help="record, fit, evaluate, figures and videos: all of it")
     p.add_argument("--out", type=Path, default=Path("results"),
-                   help="results directory (default ./results), replaced only when complete")
+                   help="results directory (default ./results), replaced only when complete "
+                        "and only if ifc-bench made it")
+    p.add_argument("--force", action="store_true",
+                   help="replace --out even if it is a file or a folder ifc-bench did not make")
     p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
     _dictionary_option(p)
     _config_options(p)
@@ -222,17 +226,20 @@ def _run(args):
         _scaling_note(demonstrator)
     if args.command == "record":
         progress = Progress(1)
+        claim(args.out.parent)
         dataset = pipeline.record(config, demonstrator=demonstrator)
         save_dataset(args.out, dataset)
         progress(f"recorded {len(dataset)} demonstrations → {args.out}")
     elif args.command == "fit":
         progress = Progress(fit_messages(config) + 1)
+        claim(args.out.parent)
         fitted = pipeline.fit(dataset, config, progress)
         save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
         fitted = load_models(args.models, config)
         progress = Progress(evaluate_messages(config) + 1)
+        claim(args.out)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)
         pipeline.save_samples(args.out / "samples.npz", samples)
         write_json_atomic(args.out / "results.json", results)
@@ -242,7 +249,7 @@ def _run(args):
         # recorded, the fits, the evaluation, figures, videos, done
         progress = Progress(1 + fit_messages(config) + evaluate_messages(config) + 1
                             + (not args.no_videos) + 1)
-        with staged_directory(args.out) as stage:
+        with staged_directory(args.out, force=args.force) as stage:
             dataset = pipeline.record(config, demonstrator=demonstrator)
             save_dataset(stage / "demos.npz", dataset)
             progress(f"recorded {len(dataset)} demonstrations")
@@ -265,7 +272,7 @@ def main(argv=None):
         if args.command is None:
             raise UsageError("expected a command: reproduce, record, fit or evaluate")
         _run(args)
-    except (UsageError, DatasetError) as exc:
+    except (UsageError, DatasetError, OutputError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
     return 0

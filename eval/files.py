@@ -1,28 +1,45 @@
-"""Files the command writes and reads: atomic writes and swaps, strict JSON, checked .npz reads."""
+"""Files the command writes and reads: durable atomic writes, strict JSON, checked .npz reads."""
 
 from __future__ import annotations
 
 import json
 import math
 import os
-import shutil
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
 __all__ = ["DatasetError", "atomic_write", "read_npz", "write_json_atomic", "finite_json",
-           "staged_directory"]
+           "fsync_directory", "umask_mode"]
 
 
 class DatasetError(ValueError):
     """A results file that is missing, corrupt, foreign, or of another schema version."""
 
 
+def umask_mode(mode):
+    """``mode`` less the process's umask: what a plain ``open`` or ``mkdir`` would give."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def fsync_directory(path):
+    """Flush a folder's entries to disk, so that a rename in it survives a power cut."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def atomic_write(path, write):
     """Call ``write(binary file)`` on a temporary file beside ``path``, then rename it there.
 
     An interrupted or failed write leaves whatever was at ``path`` before, and no temporary.
+    The file is flushed to disk before the rename and the folder after it, and it gets the
+    user's umask (a temporary file would be 0600).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -30,10 +47,14 @@ def atomic_write(path, write):
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, umask_mode(0o666))
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    fsync_directory(path.parent)
     return path
 
 
@@ -70,34 +91,3 @@ def finite_json(value):
     if isinstance(value, np.ndarray):
         return finite_json(value.tolist())
     return value
-
-
-class staged_directory:
-    """A directory built beside ``target`` and swapped in only when complete.
-
-    On success the old ``target`` (if any) is replaced whole; on error it is left untouched
-    and the partial directory removed.
-    """
-
-    def __init__(self, target):
-        self.target = Path(target)
-
-    def __enter__(self) -> Path:
-        self.target.parent.mkdir(parents=True, exist_ok=True)
-        self.stage = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-",
-                                           dir=self.target.parent))
-        return self.stage
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is not None:
-            shutil.rmtree(self.stage, ignore_errors=True)
-            return False
-        old = None
-        if self.target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.old-",
-                                        dir=self.target.parent))
-            os.replace(self.target, old / "previous")
-        os.replace(self.stage, self.target)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        return False

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..files import finite_json, write_json_atomic
+from ..files import finite_json
+from ..output import update_json
 from . import SECTIONS
 from .source import Reproduction
 
@@ -26,6 +27,8 @@ def run_section(name, results_dir, quick=False, progress=None):
     section = finite_json({**section, "config": dataclasses.asdict(rep.config),
                            "quick": bool(quick)})
     entry.plot(section, rep.path / entry.figure)
-    rep.results.setdefault("beyond", {})[name] = section
-    write_json_atomic(rep.results_path, rep.results)
+    # Merged into results.json as it is now, under the folder's lock: other sections may
+    # have finished while this one ran.
+    update_json(rep.results_path, lambda results: results.setdefault("beyond", {}).update(
+        {name: section}))
     return section

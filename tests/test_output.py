@@ -1,0 +1,163 @@
+"""Nothing of the user's is lost: --out refuses what ifc-bench did not make, the swap is
+crash-safe at each step, concurrent writers of one folder lose nothing, modes keep the umask."""
+
+import json
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from eval import cli
+from eval.files import atomic_write
+from eval.output import MARKER, OutputError, staged_directory, update_json
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _results(folder, text):
+    folder.mkdir()
+    (folder / MARKER).write_text("{}\n")
+    (folder / "results.json").write_text(text)
+
+
+def test_out_that_is_a_file_is_refused_and_kept(tmp_path, capsys):
+    target = tmp_path / "mine.txt"
+    target.write_text("my notes")
+    assert cli.main(["reproduce", "--quick", "--no-videos", "--out", str(target)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out:" in err[0] and "is a file" in err[0] and "--force" in err[0]
+    assert target.read_text() == "my notes"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.txt"]
+
+
+def test_out_folder_with_the_users_files_is_refused_and_kept(tmp_path, capsys):
+    target = tmp_path / "results"
+    target.mkdir()
+    (target / "notes.txt").write_text("keep me")
+    assert cli.main(["reproduce", "--quick", "--no-videos", "--out", str(target)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "did not make (notes.txt)" in err[0]
+    assert (target / "notes.txt").read_text() == "keep me"
+
+
+def test_missing_empty_and_own_folders_are_replaced_force_replaces_the_rest(tmp_path):
+    for name, prepare in (("missing", lambda p: None), ("empty", Path.mkdir),
+                          ("own", lambda p: _results(p, "old"))):
+        target = tmp_path / name
+        prepare(target)
+        with staged_directory(target) as stage:
+            (stage / "results.json").write_text("new")
+        assert (target / "results.json").read_text() == "new" and (target / MARKER).is_file()
+    foreign = tmp_path / "foreign"
+    foreign.write_text("a file")
+    with pytest.raises(OutputError, match="is a file"):
+        staged_directory(foreign).__enter__()
+    with staged_directory(foreign, force=True) as stage:
+        (stage / "results.json").write_text("new")
+    assert (foreign / "results.json").read_text() == "new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty", "foreign", "missing", "own"]
+
+
+def test_a_failed_run_leaves_the_old_results_and_no_staging(tmp_path):
+    target = tmp_path / "results"
+    _results(target, "old")
+    with pytest.raises(RuntimeError):
+        with staged_directory(target) as stage:
+            (stage / "results.json").write_text("half")
+            raise RuntimeError("interrupted")
+    assert (target / "results.json").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+
+
+_SWAP = """
+import sys
+from pathlib import Path
+from eval.output import staged_directory
+with staged_directory(Path(sys.argv[1])) as stage:
+    (stage / "results.json").write_text("new")
+    (stage / "models.npz").write_text("new")
+    if sys.argv[2] == "during-work":
+        import os
+        os._exit(75)
+"""
+
+
+@pytest.mark.parametrize("step", ["during-work", "before-swap", "after-exchange"])
+def test_a_run_killed_at_any_step_leaves_old_or_new_results_and_is_cleaned_up(tmp_path, step):
+    target = tmp_path / "results"
+    _results(target, "old")
+    env = {**os.environ, "IFC_BENCH_FAULT": step, "PYTHONPATH": str(ROOT)}
+    killed = subprocess.run([sys.executable, "-c", _SWAP, str(target), step], env=env,
+                            capture_output=True, text=True, timeout=120)
+    assert killed.returncode == 75, killed.stderr
+    files = {p.name: p.read_text() for p in target.iterdir()}
+    if step == "after-exchange":
+        assert files == {MARKER: '{"made_by": "ifc-bench"}\n', "results.json": "new",
+                         "models.npz": "new"}
+    else:
+        assert files == {MARKER: "{}\n", "results.json": "old"}
+    assert len(list(tmp_path.iterdir())) == 2          # the killed run's staging is left
+    with staged_directory(target) as stage:            # the next run cleans it up
+        (stage / "results.json").write_text("next")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+    assert (target / "results.json").read_text() == "next"
+
+
+_WRITER = """
+import sys
+from eval.output import update_json
+for i in range(int(sys.argv[3])):
+    update_json(sys.argv[1], lambda r, i=i: r.setdefault("beyond", {}).update(
+        {f"{sys.argv[2]}{i}": i}))
+"""
+
+
+def test_two_concurrent_writers_of_one_results_file_lose_nothing(tmp_path):
+    target = tmp_path / "results"
+    _results(target, json.dumps({"config": {}}))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    writers = [subprocess.Popen([sys.executable, "-c", _WRITER, str(target / "results.json"),
+                                 name, "40"], env=env) for name in ("a", "b")]
+    assert [w.wait(timeout=120) for w in writers] == [0, 0]
+    beyond = json.loads((target / "results.json").read_text())["beyond"]
+    assert sorted(beyond) == sorted(f"{n}{i}" for n in "ab" for i in range(40))
+    update_json(target / "results.json", lambda r: r.update(done=True))
+    assert json.loads((target / "results.json").read_text())["done"] is True
+
+
+def test_written_files_and_folders_keep_the_users_umask(tmp_path):
+    old = os.umask(0o027)
+    try:
+        path = atomic_write(tmp_path / "a.json", lambda f: f.write(b"{}"))
+        with staged_directory(tmp_path / "results") as stage:
+            (stage / "x").write_text("1")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+    assert stat.S_IMODE((tmp_path / "results").stat().st_mode) == 0o750
+
+
+def test_old_results_stranded_by_the_fallback_swap_are_restored_not_deleted(tmp_path):
+    target = tmp_path / "results"
+    stranded = tmp_path / ".results.old-x1"             # killed between the two renames
+    stranded.mkdir()
+    _results(stranded / "previous", "old")
+    with pytest.raises(RuntimeError):
+        with staged_directory(target):
+            raise RuntimeError("interrupted")
+    assert (target / "results.json").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+
+
+def test_a_folder_the_steps_wrote_can_be_replaced_by_reproduce(tmp_path):
+    out = tmp_path / "results"
+    quick = ["--quick", "--n-train", "12", "--n-test", "3", "--n-steps", "30"]
+    assert cli.main(["record", *quick, "--out", str(out / "demos.npz")]) == 0
+    assert (out / MARKER).is_file()
+    assert cli.main(["fit", *quick, "--dataset", str(out / "demos.npz"),
+                     "--out", str(out / "models.npz")]) == 0
+    assert cli.main(["reproduce", *quick, "--no-videos", "--out", str(out)]) == 0
+    assert (out / "results.json").is_file() and (out / MARKER).is_file()
