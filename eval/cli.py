@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import argparse
 import json
-import math
 import sys
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from ifc import RBFFeatures
@@ -20,76 +19,13 @@ from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, write_json_atomic
 from .models import load_models, save_models
-from .output import OutputError, claim, staged_directory
+from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
+from .output import OutputError, check_writable, claim, staged_directory
 from .paper import evaluate_messages, fit_messages
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 
 __all__ = ["main"]
-
-_SECTION_COMMANDS = {name.replace("_", "-"): name for name in SECTIONS}
-"""Subcommand → section name, one per experiment beyond the paper."""
-
-
-class UsageError(Exception):
-    """A user error on the command line: one line on stderr, exit code 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise UsageError(message)
-
-
-def _int_in(name, low, high=None):
-    def parse(text):
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: expected an integer, got {text!r}") from None
-        if value < low or (high is not None and value > high):
-            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
-            raise argparse.ArgumentTypeError(f"{name}: expected {bounds}, got {value}")
-        return value
-    return parse
-
-
-def _noise_levels(text):
-    try:
-        levels = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--noise: expected comma-separated numbers, got {text!r}") from None
-    bad = [v for v in levels if not (math.isfinite(v) and 0 <= v <= 0.1)]
-    if bad or not levels:
-        raise argparse.ArgumentTypeError(
-            f"--noise: expected levels in [0, 0.1] (state units), got {text!r}")
-    return levels
-
-
-def _config_options(parser):
-    parser.add_argument("--seed", type=_int_in("--seed", 0), default=0,
-                        help="random seed (default 0); the same seed gives the same numbers")
-    parser.add_argument("--quick", action="store_true",
-                        help=f"a reduced run for tests and smoke checks: {QUICK}")
-    parser.add_argument("--n-train", type=_int_in("--n-train", 1, 100_000), metavar="N",
-                        help="training demonstrations (default 200)")
-    parser.add_argument("--n-test", type=_int_in("--n-test", 1, 100_000), metavar="M",
-                        help="evaluation tasks (default 100)")
-    parser.add_argument("--n-steps", type=_int_in("--n-steps", 2, 100_000), metavar="T",
-                        help="control steps per trajectory (default 100)")
-    parser.add_argument("--n-components", type=_int_in("--n-components", 1, 25), metavar="K",
-                        help="primitives the learners look for (default: the "
-                             "demonstrator's K, 6 for the default dictionary)")
-    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
-                        help="observation noise levels, state units (default 0,0.0005,0.002)")
-
-
-def _dictionary_option(parser):
-    parser.add_argument("--dictionary", type=Path, metavar="PATH",
-                        help="the demonstrator's dictionary, an .npy/.npz array (F, K) on "
-                             "the 5×5 RBF grid (default: the six PRIMITIVES); scaled down "
-                             "if its speeds exceed the actuators' range")
-
 
 def _config(args, n_atoms=Config.n_components) -> Config:
     """The Config the options give; K defaults to the demonstrator's ``n_atoms``."""
@@ -108,51 +44,6 @@ def _config(args, n_atoms=Config.n_components) -> Config:
         raise UsageError(f"--n-components: expected K <= N = {config.n_train} "
                          f"training demonstrations, got {config.n_components}")
     return config
-
-
-def _parser():
-    parser = _Parser(prog="ifc-bench", description=__doc__)
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    p = sub.add_parser("reproduce", help="record, fit, evaluate, figures and videos: all of it")
-    p.add_argument("--out", type=Path, default=Path("results"),
-                   help="results directory (default ./results), replaced only when complete "
-                        "and only if ifc-bench made it")
-    p.add_argument("--force", action="store_true",
-                   help="replace --out even if it is a file or a folder ifc-bench did not make")
-    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
-    _dictionary_option(p)
-    _config_options(p)
-    p = sub.add_parser("record", help="record the training demonstrations")
-    p.add_argument("--out", type=Path, default=Path("results/demos.npz"))
-    _dictionary_option(p)
-    _config_options(p)
-    p = sub.add_parser("fit", help="fit the learners on a dataset")
-    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"))
-    p.add_argument("--out", type=Path, default=Path("results/models.npz"))
-    _config_options(p)
-    p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
-    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"))
-    p.add_argument("--models", type=Path, default=Path("results/models.npz"))
-    p.add_argument("--out", type=Path, default=Path("results"))
-    _config_options(p)
-    for name, help_text in (("robustness", "4.2's error against noise, N and T, over seeds"),
-                            ("identifiability", "constrained learners' atoms against the truth"),
-                            ("model-selection", "held-out loss against K"),
-                            ("online", "partial_fit on a stream against the batch learner"),
-                            ("incremental", "learn a withheld primitive beside the known ones"),
-                            ("regressions", "ridge, Huber and lasso for eqs. 3 and 6"),
-                            ("beyond", "all the experiments beyond the paper")):
-        p = sub.add_parser(name, help=help_text)
-        p.add_argument("--results", type=Path, default=Path("results"),
-                       help="a reproduction's directory (default ./results); its results.json "
-                            "gains the section and the report the figure")
-        p.add_argument("--quick", action="store_true", help="a reduced experiment, for tests")
-    p = sub.add_parser("figures", help="draw the figures from a results directory")
-    p.add_argument("--results", type=Path, default=Path("results"))
-    p = sub.add_parser("video", help="render the MuJoCo videos from a results directory")
-    p.add_argument("--results", type=Path, default=Path("results"))
-    p.add_argument("--max-videos", type=_int_in("--max-videos", 1, 64), default=8)
-    return parser
 
 
 def _check_dataset_matches(dataset, config: Config):
@@ -193,9 +84,9 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 
 def _run(args):
-    if args.command in _SECTION_COMMANDS or args.command == "beyond":
+    if args.command in SECTION_COMMANDS or args.command == "beyond":
         names = (list(SECTIONS) if args.command == "beyond"
-                 else [_SECTION_COMMANDS[args.command]])
+                 else [SECTION_COMMANDS[args.command]])
         progress = Progress(len(names) + 1 + n_points(args.quick) * ("robustness" in names))
         for name in names:
             run_section(name, args.results, quick=args.quick, progress=progress)
@@ -214,6 +105,7 @@ def _run(args):
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
+    check_writable(args.out, folder=args.command in ("evaluate", "reproduce"))
     dataset = demonstrator = None
     if args.command in ("fit", "evaluate"):
         dataset = load_dataset(args.dataset)
@@ -266,15 +158,25 @@ def _run(args):
 
 def main(argv=None):
     """Entry point of ``ifc-bench``; returns the exit code."""
-    parser = _parser()
     try:
+        installed = version("ifc-bench")
+    except PackageNotFoundError:
+        installed = "unknown (not installed)"
+    parser = build_parser(installed)
+    commands = parser.commands
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        check_option_order(argv, parser)
         args = parser.parse_args(argv)
         if args.command is None:
-            raise UsageError("expected a command: reproduce, record, fit or evaluate")
+            raise UsageError(f"expected a command: one of {', '.join(commands)}")
         _run(args)
     except (UsageError, DatasetError, OutputError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("ifc-bench: interrupted; the old results are untouched", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -25,7 +25,8 @@ from pathlib import Path
 
 from .files import fsync_directory, umask_mode, write_json_atomic
 
-__all__ = ["MARKER", "OutputError", "claim", "staged_directory", "locked", "update_json"]
+__all__ = ["MARKER", "OutputError", "check_writable", "claim", "staged_directory", "locked",
+           "update_json"]
 
 MARKER = ".ifc-bench"
 """The file that marks a folder as an ifc-bench results folder, safe to replace."""
@@ -58,6 +59,28 @@ def check_replaceable(target: Path, force=False):
         raise OutputError(f"--out: {target} holds files ifc-bench did not make ({shown}); "
                           f"expected a missing path, an empty folder or one ifc-bench made "
                           f"(or --force)")
+
+
+def check_writable(path, folder):
+    """OutputError, before any work, if ``--out`` cannot be written: a file path that is a
+    folder (or a folder path that is a file), a parent that is a file, or no write access."""
+    path = Path(path)
+    if not path.name:
+        raise OutputError(f"--out: {str(path)!r} names nothing; expected a path")
+    if not folder and path.is_dir():
+        raise OutputError(f"--out: {path} is a folder; expected a file path such as "
+                          f"{path / 'demos.npz'}")
+    existing = path.parent
+    while not existing.exists():
+        existing = existing.parent
+    if folder and path.is_dir():
+        existing = path
+    if not existing.is_dir():
+        raise OutputError(f"--out: {existing} is a file, so {path} cannot be written; "
+                          f"expected a path under a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"--out: {existing} is not writable; expected a folder you may "
+                          f"write to")
 
 
 def claim(folder):

@@ -12,7 +12,9 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("ifc", "envs", "eval", "benchmarks", "assets")
 
 EVAL_LAYERS = {
+    "eval.__main__": 6,
     "eval.cli": 5,
+    "eval.options": 5,
     "eval.report": 4,
     "eval.beyond": 3,
     "eval.pipeline": 2,

@@ -161,3 +161,59 @@ def test_a_folder_the_steps_wrote_can_be_replaced_by_reproduce(tmp_path):
                      "--out", str(out / "models.npz")]) == 0
     assert cli.main(["reproduce", *quick, "--no-videos", "--out", str(out)]) == 0
     assert (out / "results.json").is_file() and (out / MARKER).is_file()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["record", "--out", "{dir}"], "is a folder; expected a file path"),
+    (["fit", "--out", "{file}/models.npz"], "is a file, so"),
+    (["evaluate", "--out", "{file}/sub"], "is a file, so"),
+    (["record", "--out", ""], "names nothing"),
+    (["reproduce", "--out", "{file}/deeper/results"], "is a file, so"),
+])
+def test_unwritable_out_is_refused_before_any_work(tmp_path, capsys, args, message):
+    (tmp_path / "a_dir").mkdir()
+    (tmp_path / "a_file").write_text("mine")
+    args = [a.format(dir=tmp_path / "a_dir", file=tmp_path / "a_file") for a in args]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ifc-bench: error: --out:") and message in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_dir", "a_file"]
+    assert (tmp_path / "a_file").read_text() == "mine"
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--seed", "5", "reproduce"], "--seed: options go after the command"),
+    (["reproduce", "--n-train", "x"], "--n-train: expected an integer, got 'x'"),
+    ([], "expected a command: one of reproduce, record, fit, evaluate, robustness"),
+])
+def test_command_line_errors_are_one_line_naming_the_option_once(capsys, args, message):
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    name = message.split(":")[0]
+    assert f"{name}: {name}:" not in err[0] and "argument " not in err[0]
+
+
+def test_version_help_and_python_dash_m(capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["--version"])
+    assert stop.value.code == 0 and capsys.readouterr().out.startswith("ifc-bench ")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for command in ("record", "fit", "evaluate", "figures", "video"):
+        text = subprocess.run([sys.executable, "-m", "eval", command, "--help"], env=env,
+                              capture_output=True, text=True, timeout=120).stdout
+        for option in ("--out", "--dataset", "--models", "--results"):
+            if option in text:       # every option it has comes with a help line
+                line = next(x for x in text.splitlines() if x.strip().startswith(option))
+                assert "default" in line or len(line.split()) > 2, (command, line)
+        assert "{" not in text, text
+
+
+def test_ctrl_c_is_one_line_and_exit_130(monkeypatch, tmp_path, capsys):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli.pipeline, "record", interrupted)
+    assert cli.main(["reproduce", "--quick", "--out", str(tmp_path / "r")]) == 130
+    assert capsys.readouterr().err.strip() == ("ifc-bench: interrupted; the old results are "
+                                               "untouched")
+    assert list(tmp_path.iterdir()) == []

@@ -1,0 +1,158 @@
+"""The command line's grammar: every subcommand and option, with the checks argparse runs."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from .beyond import SECTIONS
+from .config import QUICK
+
+__all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
+
+SECTION_COMMANDS = {name.replace("_", "-"): name for name in SECTIONS}
+"""Subcommand → section name, one per experiment beyond the paper."""
+
+
+class UsageError(Exception):
+    """A user error on the command line: one line on stderr, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        """argparse's message as one line naming the option once: '--n-train: expected ...'."""
+        if message.startswith("argument "):
+            name, _, rest = message[len("argument "):].partition(": ")
+            message = f"{name}: {rest.removeprefix(name + ': ')}"
+        raise UsageError(message)
+
+
+def check_option_order(argv, parser):
+    """UsageError for a command's option given before it ('ifc-bench --seed 5 reproduce');
+    unknown options are left to argparse."""
+    commands = parser.commands
+    for token in argv:
+        if token in commands:
+            return
+        if token.split("=")[0] in parser.command_options:
+            raise UsageError(f"{token}: options go after the command, e.g. 'ifc-bench "
+                             f"reproduce {token} ...'; expected one of {', '.join(commands)} "
+                             f"first")
+
+
+def _int_in(name, low, high=None):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: expected an integer, got {text!r}") from None
+        if value < low or (high is not None and value > high):
+            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
+            raise argparse.ArgumentTypeError(f"{name}: expected {bounds}, got {value}")
+        return value
+    return parse
+
+
+def _noise_levels(text):
+    try:
+        levels = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--noise: expected comma-separated numbers, got {text!r}") from None
+    bad = [v for v in levels if not (math.isfinite(v) and 0 <= v <= 0.1)]
+    if bad or not levels:
+        raise argparse.ArgumentTypeError(
+            f"--noise: expected levels in [0, 0.1] (state units), got {text!r}")
+    return levels
+
+
+def _config_options(parser):
+    parser.add_argument("--seed", type=_int_in("--seed", 0), default=0,
+                        help="random seed (default 0); the same seed gives the same numbers")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a reduced run for tests and smoke checks ({QUICK['n_train']} "
+                             f"demonstrations of {QUICK['n_steps']} steps, {QUICK['n_test']} "
+                             f"tasks)")
+    parser.add_argument("--n-train", type=_int_in("--n-train", 1, 100_000), metavar="N",
+                        help="training demonstrations (default 200)")
+    parser.add_argument("--n-test", type=_int_in("--n-test", 1, 100_000), metavar="M",
+                        help="evaluation tasks (default 100)")
+    parser.add_argument("--n-steps", type=_int_in("--n-steps", 2, 100_000), metavar="T",
+                        help="control steps per trajectory (default 100)")
+    parser.add_argument("--n-components", type=_int_in("--n-components", 1, 25), metavar="K",
+                        help="primitives the learners look for (default: the "
+                             "demonstrator's K, 6 for the default dictionary)")
+    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
+                        help="observation noise levels, state units (default 0,0.0005,0.002)")
+
+
+def _dictionary_option(parser):
+    parser.add_argument("--dictionary", type=Path, metavar="PATH",
+                        help="the demonstrator's dictionary, an .npy/.npz array (F, K) on "
+                             "the 5×5 RBF grid (default: the six PRIMITIVES); scaled down "
+                             "if its speeds exceed the actuators' range")
+
+
+def build_parser(version="unknown"):
+    """The ``ifc-bench`` parser, all subcommands with a help line for every option."""
+    parser = _Parser(prog="ifc-bench", description="Mangin & Oudeyer (2012)'s inverse "
+                     "feedback control on a MuJoCo body: reproduce the paper, and more.")
+    parser.add_argument("--version", action="version", version=f"ifc-bench {version}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    p = sub.add_parser("reproduce", help="record, fit, evaluate, figures and videos: all of it")
+    p.add_argument("--out", type=Path, default=Path("results"),
+                   help="results directory (default ./results), replaced only when complete "
+                        "and only if ifc-bench made it")
+    p.add_argument("--force", action="store_true",
+                   help="replace --out even if it is a file or a folder ifc-bench did not make")
+    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _dictionary_option(p)
+    _config_options(p)
+    p = sub.add_parser("record", help="record the training demonstrations")
+    p.add_argument("--out", type=Path, default=Path("results/demos.npz"),
+                   help="the dataset file to write (default results/demos.npz)")
+    _dictionary_option(p)
+    _config_options(p)
+    p = sub.add_parser("fit", help="fit the learners on a dataset")
+    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
+                   help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+    p.add_argument("--out", type=Path, default=Path("results/models.npz"),
+                   help="the models file to write (default results/models.npz)")
+    _config_options(p)
+    p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
+    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
+                   help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+    p.add_argument("--models", type=Path, default=Path("results/models.npz"),
+                   help="the models 'ifc-bench fit' wrote (default results/models.npz)")
+    p.add_argument("--out", type=Path, default=Path("results"),
+                   help="the folder for results.json, samples.npz and the reports "
+                        "(default ./results)")
+    _config_options(p)
+    for name, help_text in (("robustness", "4.2's error against noise, N and T, over seeds"),
+                            ("identifiability", "constrained learners' atoms against the truth"),
+                            ("model-selection", "held-out loss against K"),
+                            ("online", "partial_fit on a stream against the batch learner"),
+                            ("incremental", "learn a withheld primitive beside the known ones"),
+                            ("regressions", "ridge, Huber and lasso for eqs. 3 and 6"),
+                            ("beyond", "all the experiments beyond the paper")):
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("--results", type=Path, default=Path("results"),
+                       help="a reproduction's directory (default ./results); its results.json "
+                            "gains the section and the report the figure")
+        p.add_argument("--quick", action="store_true", help="a reduced experiment, for tests")
+    for name, help_text in (("figures", "draw the figures from a results directory"),
+                            ("video", "render the MuJoCo videos from a results directory")):
+        p = sub.add_parser(name, help=help_text)
+        p.add_argument("--results", type=Path, default=Path("results"),
+                       help="a reproduction's directory (default ./results)")
+    p.add_argument("--max-videos", type=_int_in("--max-videos", 1, 64), default=8,
+                   help="videos at most (default 8)")
+    parser.commands = list(sub.choices)
+    # Every subcommand's option strings (argparse lists actions only in _actions).
+    parser.command_options = {option for p in sub.choices.values()
+                              for action in p._actions for option in action.option_strings
+                              if option not in ("-h", "--help")}
+    return parser
+
+
