@@ -62,8 +62,9 @@ def check_replaceable(target: Path, force=False):
 
 
 def check_writable(path, folder):
-    """OutputError, before any work, if ``--out`` cannot be written: a file path that is a
-    folder (or a folder path that is a file), a parent that is a file, or no write access."""
+    """OutputError, before any work, if ``--out`` cannot be written: a file path (``folder``
+    False) that is a folder, a parent that is a file, or a folder without write access.
+    Whether an existing results folder may be replaced is ``check_replaceable``'s call."""
     path = Path(path)
     if not path.name:
         raise OutputError(f"--out: {str(path)!r} names nothing; expected a path")
