@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import state_grid
+from ifc import descent_field, state_grid
 
 from .primitives import MIXTURE_SIZES, MIXTURE_WEIGHTS, PRIMITIVES, default_dictionary
 
@@ -56,17 +56,18 @@ def mixture_speed_bound(features, dictionary, lam=1.0, resolution=_RESOLUTION):
     per-atom |command|s. The bound is that, maximized over a ``resolution``² grid of the
     features' box (the state space). Returns one value per axis, shape (S,).
     """
-    q = state_grid(features, resolution)
-    per_atom = np.abs(lam * np.einsum("pfs,fk->psk", features.jacobian(q), dictionary))
+    # Each atom's command field, eq. 1, as a task of its own: (K, G, S).
+    per_atom = np.abs(descent_field(features, dictionary.T, state_grid(features, resolution),
+                                    lam))
     n_active = min(max(MIXTURE_SIZES), dictionary.shape[1])
-    largest = np.sort(per_atom, axis=-1)[..., -n_active:].sum(axis=-1)
+    largest = np.sort(per_atom, axis=0)[-n_active:].sum(axis=0)
     return max(MIXTURE_WEIGHTS) * largest.max(axis=0)
 
 
-def _headroom(features, dictionary, lam, ctrl_range):
-    """The bound as a fraction of the actuators' range, on the tightest axis."""
+def _headroom(speeds, ctrl_range):
+    """Per-axis speeds (S,) as a fraction of the actuators' range, on the tightest axis."""
     limit = np.minimum(np.abs(ctrl_range[:, 0]), np.abs(ctrl_range[:, 1]))
-    return float(np.max(mixture_speed_bound(features, dictionary, lam) / limit))
+    return float(np.max(speeds / limit))
 
 
 def default_demonstrator(features) -> DemonstratorDictionary:
@@ -172,11 +173,13 @@ def load_dictionary(path, features, ctrl_range, lam=1.0) -> DemonstratorDictiona
     path = Path(path)
     array, sha256 = read_dictionary_file(path, features)
     ctrl_range = np.asarray(ctrl_range, dtype=float)
-    headroom = _headroom(features, array, lam, ctrl_range)
+    speeds = mixture_speed_bound(features, array, lam)
+    headroom = _headroom(speeds, ctrl_range)
     scale = 1.0
     if headroom > 1.0:
-        scale = _headroom(features, default_dictionary(features), lam, ctrl_range) / headroom
-    bound = float(np.max(mixture_speed_bound(features, array, lam)))
+        default = mixture_speed_bound(features, default_dictionary(features), lam)
+        scale = _headroom(default, ctrl_range) / headroom
+    bound = float(np.max(speeds))
     k = array.shape[1]
     return DemonstratorDictionary(array * scale, tuple(f"atom {j + 1}" for j in range(k)),
                                   path.name, sha256, scale, bound)
