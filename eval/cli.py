@@ -55,22 +55,20 @@ def _check_dataset_matches(dataset, config: Config):
             f"seed {config.seed}; pass the same options as to 'ifc-bench record'")
 
 
-def _demonstrator(args, lam):
-    """The --dictionary file, read and fitted to the actuators; None without the option."""
-    if args.dictionary is None:
-        return None
+def _demonstrator(args, lam, ctrl_range):
+    """The --dictionary file, read and fitted to the actuators' ``ctrl_range``."""
     try:
-        return load_dictionary(args.dictionary, RBFFeatures(), Body.ctrl_range(), lam)
+        return load_dictionary(args.dictionary, RBFFeatures(), ctrl_range, lam)
     except DictionaryFileError as exc:
         raise UsageError(f"--dictionary: {exc}") from None
 
 
-def _scaling_note(demonstrator):
+def _scaling_note(demonstrator, ctrl_range):
     """One line on stderr when the --dictionary atoms were scaled to the actuators."""
-    if demonstrator is not None and demonstrator.scale != 1.0:
+    if demonstrator.scale != 1.0:
         print(f"ifc-bench: note: --dictionary: {demonstrator.source}'s mixtures can ask for "
               f"{demonstrator.speed_bound:.3g} m/s, beyond the actuators' range "
-              f"{Body.ctrl_range()[0].tolist()} m/s; its atoms are scaled by "
+              f"{ctrl_range[0].tolist()} m/s; its atoms are scaled by "
               f"{demonstrator.scale:.4g} to the default dictionary's margin", file=sys.stderr)
 
 
@@ -112,10 +110,13 @@ def _run(args):
         config = _config(args, dataset.dictionary.shape[1])
         _check_dataset_matches(dataset, config)
     else:  # record, reproduce: the dictionary is checked before any work
-        demonstrator = _demonstrator(args, Config.lam)
-        config = (_config(args) if demonstrator is None
-                  else _config(args, demonstrator.dictionary.shape[1]))
-        _scaling_note(demonstrator)
+        if args.dictionary is None:
+            config = _config(args)
+        else:
+            ctrl_range = Body.ctrl_range()    # compiles the MJCF: only for --dictionary
+            demonstrator = _demonstrator(args, Config.lam, ctrl_range)
+            config = _config(args, demonstrator.dictionary.shape[1])
+            _scaling_note(demonstrator, ctrl_range)
     if args.command == "record":
         progress = Progress(1)
         claim(args.out.parent)
