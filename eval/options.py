@@ -94,6 +94,11 @@ def _dictionary_option(parser):
                              "if its speeds exceed the actuators' range")
 
 
+def _dataset_option(parser):
+    parser.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
+                        help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+
+
 def build_parser(version="unknown"):
     """The ``ifc-bench`` parser, all subcommands with a help line for every option."""
     parser = _Parser(prog="ifc-bench", description="Mangin & Oudeyer (2012)'s inverse "
@@ -115,14 +120,12 @@ def build_parser(version="unknown"):
     _dictionary_option(p)
     _config_options(p)
     p = sub.add_parser("fit", help="fit the learners on a dataset")
-    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
-                   help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+    _dataset_option(p)
     p.add_argument("--out", type=Path, default=Path("results/models.npz"),
                    help="the models file to write (default results/models.npz)")
     _config_options(p)
     p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
-    p.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
-                   help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+    _dataset_option(p)
     p.add_argument("--models", type=Path, default=Path("results/models.npz"),
                    help="the models 'ifc-bench fit' wrote (default results/models.npz)")
     p.add_argument("--out", type=Path, default=Path("results"),

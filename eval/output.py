@@ -84,6 +84,11 @@ def check_writable(path, folder):
                           f"write to")
 
 
+def _mark(folder: Path):
+    """Write the marker that makes ``folder`` ifc-bench's."""
+    (folder / MARKER).write_text(json.dumps({"made_by": "ifc-bench"}) + "\n")
+
+
 def claim(folder):
     """Mark ``folder`` as ifc-bench's if it is new or empty (the steps record, fit and
     evaluate call it for the folder they write into), so ``reproduce`` may replace it later.
@@ -93,7 +98,7 @@ def claim(folder):
         if folder.exists() and any(folder.iterdir()):
             return
         folder.mkdir(parents=True, exist_ok=True)
-        (folder / MARKER).write_text(json.dumps({"made_by": "ifc-bench"}) + "\n")
+        _mark(folder)
     except OSError as exc:
         raise OutputError(f"--out: cannot write to {folder} ({exc.strerror}); expected a "
                           f"writable folder") from None
@@ -158,8 +163,7 @@ class staged_directory:
         self.force = force
 
     def __enter__(self) -> Path:
-        if not self.target.name:
-            raise OutputError(f"--out: {str(self.target)!r} names no folder; expected a path")
+        check_writable(self.target, folder=True)
         check_replaceable(self.target, self.force)
         try:
             self.target.parent.mkdir(parents=True, exist_ok=True)
@@ -171,7 +175,7 @@ class staged_directory:
                               f"expected a writable folder") from None
         os.chmod(self.stage, umask_mode(0o777))
         (self.stage / _OWNER).write_text(str(os.getpid()))
-        (self.stage / MARKER).write_text(json.dumps({"made_by": "ifc-bench"}) + "\n")
+        _mark(self.stage)
         return self.stage
 
     def __exit__(self, exc_type, exc, tb):
