@@ -8,6 +8,7 @@ import gymnasium
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from .model import ACTUATORS, JOINTS, build_model
 from .options import parse_reset_options
@@ -22,7 +23,7 @@ _NO_FLAGS = np.zeros(2, dtype=bool)  # copied for each step's info (copy is chea
 _TRAIL_RGBA = np.array([0.68, 0.16, 0.12, 0.9], dtype=np.float32)
 
 
-class SliderEnv(gymnasium.Env):
+class SliderEnv(gymnasium.Env, EzPickle):
     """A point mass on two slide joints, driven by commanded velocities (``ifc/Slider-v0``).
 
     ## Description
@@ -114,6 +115,10 @@ class SliderEnv(gymnasium.Env):
     def __init__(self, xml_file=None, frame_skip=10, features=None, alpha=1.0,
                  render_mode=None, width=480, height=480, camera="top_down", visual="fast"):
         """Build the model and spaces (see the class docstring for the arguments)."""
+        # pickle and deepcopy rebuild the env from these arguments (MjData cannot be pickled)
+        EzPickle.__init__(self, xml_file=xml_file, frame_skip=frame_skip, features=features,
+                          alpha=alpha, render_mode=render_mode, width=width, height=height,
+                          camera=camera, visual=visual)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode: expected None or one of "
                              f"{self.metadata['render_modes']}, got {render_mode!r}")

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -25,7 +26,7 @@ from .task import KEEP_TASK, CostTaskBatch
 __all__ = ["SliderVectorEnv"]
 
 
-class SliderVectorEnv(VectorEnv):
+class SliderVectorEnv(VectorEnv, EzPickle):
     """N independent sliders stepped together (see ``SliderEnv`` for one sub-env's documentation).
 
     Parameters
@@ -54,6 +55,10 @@ class SliderVectorEnv(VectorEnv):
     def __init__(self, num_envs=1, max_episode_steps=100, xml_file=None, frame_skip=10,
                  features=None, alpha=1.0, render_mode=None):
         """Build the N-mass model and the batched spaces (see the class docstring)."""
+        # pickle and deepcopy rebuild the env from these arguments (MjData cannot be pickled)
+        EzPickle.__init__(self, num_envs=num_envs, max_episode_steps=max_episode_steps,
+                          xml_file=xml_file, frame_skip=frame_skip, features=features,
+                          alpha=alpha, render_mode=render_mode)
         if render_mode is not None:
             raise ValueError(f"render_mode: SliderVectorEnv does not render (got "
                              f"{render_mode!r}); render recorded positions with "

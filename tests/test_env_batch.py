@@ -1,5 +1,8 @@
 """The batched paths: batch_rollout and the VectorEnv give the single env's trajectories."""
 
+import copy
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -283,6 +286,26 @@ def test_vector_env_same_seed_same_bytes_and_fresh_arrays():
     assert first == run(3)[0] and first != run(4)[0]
     assert not any(np.shares_memory(a, b) for a in seen for b in seen if a is not b)
     assert not any(np.shares_memory(a, vec.sim.qpos) for a in seen)
+
+
+@pytest.mark.parametrize("duplicate", [lambda env: pickle.loads(pickle.dumps(env)),
+                                       copy.deepcopy], ids=["pickle", "deepcopy"])
+def test_vector_env_pickles_and_deepcopies(duplicate):
+    def run(vec):
+        vec.action_space.seed(5)
+        obs, _ = vec.reset(seed=5, options={"beta": np.ones(25)})
+        out = [obs.tobytes()]
+        for _ in range(8):  # past the time limit, through an autoreset
+            obs, rewards, _, truncated, _ = vec.step(vec.action_space.sample())
+            out += [obs.tobytes(), rewards.tobytes(), truncated.tobytes()]
+        return b"".join(out)
+
+    vec = SliderVectorEnv(num_envs=3, max_episode_steps=4, alpha=0.5)
+    vec.reset(seed=0)
+    twin = duplicate(vec)
+    assert twin is not vec and twin.sim is not vec.sim
+    assert (twin.num_envs, twin.max_episode_steps, twin.alpha) == (3, 4, 0.5)
+    assert run(twin) == run(vec)
 
 
 @pytest.mark.parametrize("actions, message", [

@@ -1,8 +1,10 @@
 """The single env SliderEnv: API checks, physics contract, limit mask, bad inputs, documentation."""
 
 import ast
+import copy
 import importlib
 import inspect
+import pickle
 import re
 import warnings
 
@@ -328,6 +330,36 @@ def test_same_seed_same_bytes():
 
     assert run(7) == run(7)
     assert run(7) != run(8)
+
+
+def _episode_bytes(env, seed, n_steps=30):
+    """Observations, rewards and limit flags of an episode from reset(seed) under seeded actions."""
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed, options={"beta": np.linspace(0, 1, 25)})
+    out = [obs.tobytes()]
+    for _ in range(n_steps):
+        obs, reward, _, _, info = env.step(env.action_space.sample())
+        out += [obs.tobytes(), np.float64(reward).tobytes(), info["limit_active"].tobytes()]
+    return b"".join(out)
+
+
+@pytest.mark.parametrize("duplicate", [lambda env: pickle.loads(pickle.dumps(env)),
+                                       copy.deepcopy], ids=["pickle", "deepcopy"])
+def test_pickle_and_deepcopy_rebuild_an_env_that_steps_identically(duplicate):
+    env = SliderEnv(frame_skip=5, alpha=0.5)
+    env.reset(seed=1)
+    env.step(np.array([1.0, -1.0]))  # a state of its own, which the copy does not carry
+    twin = duplicate(env)
+    assert twin is not env and twin.data is not env.data
+    assert (twin.frame_skip, twin.alpha) == (5, 0.5)
+    assert _episode_bytes(twin, 7) == _episode_bytes(env, 7)
+
+
+def test_a_made_env_pickles_with_its_wrappers():
+    env = gym.make("ifc/Slider-v0", alpha=0.25)
+    twin = pickle.loads(pickle.dumps(env))
+    assert twin.unwrapped.alpha == 0.25 and twin._max_episode_steps == 100  # TimeLimit
+    assert _episode_bytes(twin, 3) == _episode_bytes(env, 3)
 
 
 # ---------------------------------------------------------------- bad inputs
