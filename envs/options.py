@@ -10,7 +10,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .task import KEEP_TASK, TASK_KEYS, task_from_options
+from .task import DRAW_TASK, TASK_KEYS, task_from_options
 
 __all__ = ["parse_reset_options"]
 
@@ -36,10 +36,13 @@ def parse_reset_options(options, *, features, low, high, n=None, extra_keys=()):
     Returns
     -------
     qpos : ndarray of shape (S,) or (N, S), or None (draw a random start)
-    beta : ndarray of shape (F,) or (N, F); None to clear the task; or KEEP_TASK
+    task : (beta, coefficients) or DRAW_TASK
+        beta (F,) or (N, F), or None for no task; coefficients (K,) or (N, K) when the options
+        mix a dictionary, else None (``envs.task.task_from_options``). DRAW_TASK when the
+        options set no task: the env draws its default one.
     """
     if options is None:
-        return None, KEEP_TASK
+        return None, DRAW_TASK
     if not isinstance(options, Mapping):
         raise TypeError(f"options: expected a dict or None, got {type(options).__name__}")
     unknown = sorted(set(options) - set(_KEYS) - set(extra_keys))

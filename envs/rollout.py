@@ -109,7 +109,8 @@ def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
     n_steps : int
         T, the number of control steps.
     beta : array of shape (F,), optional
-        Task the rewards measure (a reset option); None keeps the env's current task.
+        Task the rewards measure (a reset option); None for the default task the env draws
+        at the reset (``SliderEnv``'s Starting State).
 
     Returns
     -------

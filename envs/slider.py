@@ -14,7 +14,7 @@ from .model import ACTUATORS, JOINTS, build_model
 from .options import parse_reset_options
 from .render import SceneRenderer
 from .stability import DIVERGENCE_SLICE, raise_if_unstable
-from .task import KEEP_TASK, CostTask
+from .task import DRAW_TASK, CostTask
 
 __all__ = ["SliderEnv"]
 
@@ -62,20 +62,26 @@ class SliderEnv(gymnasium.Env, EzPickle):
     | 1   | y position of mass    | 0   | 1   | slide_y       | slide | position (m) |
 
     ## Rewards
-    With a task (set through ``reset(options=...)``), section 3.1's objective:
+    With a task (drawn at reset, or set through ``reset(options=...)``), section 3.1's
+    objective:
 
         reward = −( f(q_{t+1}) + α ‖(q_{t+1} − q_t) / dt‖² ),   f(q) = φ(q)ᵀ β,
 
     with the terms in ``info``: ``reward_cost`` = −f(q_{t+1}) and ``reward_velocity`` =
-    −α‖v‖², v being the velocity realised over the control step (m/s). Without a task the
-    reward is 0 and these keys are absent.
+    −α‖v‖², v being the velocity realised over the control step (m/s). Without a task
+    (``options["beta"] = None``) the reward is 0 and these keys are absent.
 
     ## Starting State
     ``options["qpos"]`` (shape (2,), inside [0, 1]², bounds included; else ``ValueError``),
     or a position drawn uniformly in [0, 1]² from ``self.np_random``; zero velocity.
-    The task: ``options["beta"]`` (F,), or ``options["dictionary"]`` (F, K) with
-    ``options["coefficients"]`` (K,), giving β = D a (section 3.3); ``options["beta"] =
-    None`` clears it; without these keys the current task is kept.
+    The task, at every reset: ``options["beta"]`` (F,), or ``options["dictionary"]`` (F, K)
+    with ``options["coefficients"]`` (K,), giving β = D a (section 3.3); ``options["beta"] =
+    None`` for none. Without these keys, a default task: β = D a with D = ``self.dictionary``
+    (F, 6), the six primitives of ``ifc.primitives`` (the demonstrator's dictionary), and a
+    drawn from ``self.np_random`` after the start (``ifc.primitives.sample_mixtures``: 2 or 3
+    primitives, weights uniform in [0.5, 1.5]). The same seed gives the same start and task.
+    The reset's info gives the task: ``beta`` (F,), ``coefficients`` (K,) for a mixture
+    (drawn, or from the options) and ``reward_cost`` = −f(q_0).
 
     ## Episode End
     The episode never terminates. It is truncated by ``TimeLimit`` after
@@ -85,7 +91,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
     At every step: ``limit_active``, bool (2,), whether the limit of ``slide_x`` / ``slide_y``
     was active (a constraint MuJoCo instantiated) during any physics substep of the step,
     read from the position history of the ``pos_x`` / ``pos_y`` sensors; ``action_clipped``,
-    bool (2,). With a task, also the reward terms above. A transition with a limit active or
+    bool (2,). With a task, also the reward terms above. For the reset's info, see Starting
+    State. A transition with a limit active or
     a clipped command is one that eq. 1 cannot explain: the learners mask it. A
     numerical instability raises ``envs.SimulationInstabilityError`` rather than returning
     the state MuJoCo reset to.
@@ -175,6 +182,11 @@ class SliderEnv(gymnasium.Env, EzPickle):
         return self._task.beta
 
     @property
+    def dictionary(self) -> np.ndarray:
+        """D (F, 6), the primitives of ``ifc.primitives`` whose mixtures are the default tasks."""
+        return self._task.dictionary
+
+    @property
     def ctrl_range(self) -> np.ndarray:
         """Actuator ranges [[lo, hi] for vel_x, vel_y], shape (2, 2), m/s (a copy)."""
         return np.stack([self.action_space.low, self.action_space.high], axis=1)
@@ -186,12 +198,15 @@ class SliderEnv(gymnasium.Env, EzPickle):
     def reset(self, *, seed=None, options=None):
         """Start an episode at options['qpos'] (or at random) with an optional new task."""
         super().reset(seed=seed)
-        qpos, beta = parse_reset_options(options, features=self.features, low=self._low,
+        qpos, task = parse_reset_options(options, features=self.features, low=self._low,
                                          high=self._high)
         if qpos is None:
             qpos = self.np_random.uniform(self._low, self._high)
-        if beta is not KEEP_TASK:
-            self._set_task(beta)
+        if task is DRAW_TASK:  # after the start, so a seed gives the same start either way
+            self._task.draw(self.np_random)
+        else:
+            self._task.set(*task)
+        self._show_task()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos
         mujoco.mj_forward(self.model, self.data)
@@ -200,9 +215,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
             self._trail = [self._q]
         return self.data.qpos.copy(), self._task.start_info(self.data.qpos)
 
-    def _set_task(self, beta):
-        """Make β (F,) the task, or None for none; redraw the floor's heat map if rendering."""
-        self._task.set(beta)
+    def _show_task(self):
+        """Redraw the floor's heat map for the current task, if rendering."""
         if self._scene is not None:  # the image is None without a task: a plain floor
             rows, cols = self._scene.texture_shape
             self._scene.set_cost(self._task.image(self._low, self._high, cols, rows))

@@ -3,7 +3,8 @@
 The env is the body; its task is an object it composes: ``CostTask`` for one mass
 (``SliderEnv``), ``CostTaskBatch`` for N (``SliderVectorEnv``). Each holds the features φ,
 the velocity weight α and the current β (or none, and then the reward is 0), reads the
-task part of the reset options, and computes the reward and its ``info`` terms.
+task part of the reset options, draws the default task (a mixture of the six primitives of
+``ifc.primitives``) when the options set none, and computes the reward and its ``info`` terms.
 """
 
 from __future__ import annotations
@@ -13,14 +14,15 @@ import math
 import numpy as np
 
 from ifc import RBFFeatures, mix
+from ifc.primitives import default_dictionary, sample_mixtures
 
 from .model import JOINTS
 
-__all__ = ["KEEP_TASK", "TASK_KEYS", "CostTask", "CostTaskBatch", "cost_image",
+__all__ = ["DRAW_TASK", "TASK_KEYS", "CostTask", "CostTaskBatch", "cost_image",
            "task_from_options"]
 
-KEEP_TASK = object()
-"""Returned as the task when the options do not mention one: the current task stays."""
+DRAW_TASK = object()
+"""Returned as the task when the options do not set one: the env draws its default task."""
 
 TASK_KEYS = ("beta", "dictionary", "coefficients")
 """The reset options that set a task."""
@@ -40,6 +42,25 @@ class _Task:
                              f"(e.g. ifc.RBFFeatures()), got {features!r}")
         self.features = features
         self.alpha = alpha
+        self._dictionary = None
+
+    @property
+    def dictionary(self) -> np.ndarray:
+        """D (F, K = 6), the primitives the default tasks mix (``ifc.default_dictionary``), a copy."""
+        if self._dictionary is None:
+            if getattr(self.features, "centers", None) is None:
+                raise ValueError(f"features: the default task samples the primitives at the "
+                                 f"features' centers, and {self.features!r} has none; pass "
+                                 f"reset(options={{'beta': ...}})")
+            self._dictionary = default_dictionary(self.features)
+        return self._dictionary.copy()
+
+    def draw_coefficients(self, rng, n=None) -> np.ndarray:
+        """Coefficients a of default tasks, 2 or 3 primitives each (``sample_mixtures``):
+        (K,), or (n, K) for n tasks."""
+        k = self.dictionary.shape[1]
+        coefficients = sample_mixtures(rng, 1 if n is None else n, k)
+        return coefficients[0] if n is None else coefficients
 
 
 class CostTask(_Task):
@@ -48,7 +69,7 @@ class CostTask(_Task):
     def __init__(self, features=None, alpha=1.0):
         """Validate (see ``_Task``); no task is set yet."""
         super().__init__(features, alpha)
-        self._beta = None
+        self._beta = self._coefficients = None
 
     @property
     def active(self) -> bool:
@@ -60,9 +81,16 @@ class CostTask(_Task):
         """The current β, shape (F,), a copy; None without a task."""
         return None if self._beta is None else self._beta.copy()
 
-    def set(self, beta) -> None:
-        """Make β (F,) the task, or None for none."""
+    def set(self, beta, coefficients=None) -> None:
+        """Make β (F,) the task, or None for none; coefficients (K,) if β is a mixture D a."""
         self._beta = None if beta is None else np.array(beta, dtype=np.float64)
+        self._coefficients = (None if coefficients is None
+                              else np.array(coefficients, dtype=np.float64))
+
+    def draw(self, rng) -> None:
+        """Make a default task, β = D a with a drawn from ``rng``, the task."""
+        coefficients = self.draw_coefficients(rng)
+        self.set(mix(self._dictionary, coefficients), coefficients)
 
     def cost(self, q) -> np.ndarray:
         """f(q) = φ(q)ᵀβ: (..., 2) -> (...); ValueError without a task."""
@@ -71,8 +99,14 @@ class CostTask(_Task):
         return self.features.phi(q) @ self._beta
 
     def start_info(self, q) -> dict:
-        """The info of a reset at q: {"reward_cost": −f(q)} with a task, else {}."""
-        return {} if self._beta is None else {"reward_cost": -float(self.cost(q))}
+        """The info of a reset at q: with a task, "beta" (F,), "reward_cost" = −f(q) and, for a
+        mixture, "coefficients" (K,) (fresh copies); {} without one."""
+        if self._beta is None:
+            return {}
+        info = {"beta": self._beta.copy(), "reward_cost": -float(self.cost(q))}
+        if self._coefficients is not None:
+            info["coefficients"] = self._coefficients.copy()
+        return info
 
     def reward(self, q, before, after, dt) -> tuple[float, dict]:
         """(reward, info terms) of the step to q (2,) from ``before`` to ``after``, floats (x, y).
@@ -119,13 +153,36 @@ class CostTaskBatch(_Task):
         self._betas[which] = 0.0 if betas is None else betas[which]
         self._has_task[which] = betas is not None
 
-    def start_info(self, which, q) -> dict:
-        """The vector info of a reset of ``which`` at q (N, 2): −f(q) where there is a task."""
+    def draw(self, which, rng) -> np.ndarray:
+        """Give the masses selected by ``which`` default tasks drawn from ``rng``, in row order;
+        returns their coefficients, (N, K) (zero in the other rows)."""
+        coefficients = np.zeros((len(which), self.dictionary.shape[1]))
+        coefficients[which] = self.draw_coefficients(rng, int(which.sum()))
+        self._betas[which] = mix(self._dictionary, coefficients[which])
+        self._has_task[which] = True
+        return coefficients
+
+    def task_info(self, which, coefficients=None) -> dict:
+        """The vector info of new tasks for ``which``: "beta" (N, F) and, if given, the
+        mixtures' "coefficients" (N, K), each with its ``_key`` mask."""
         with_task = which & self._has_task
         if not with_task.any():
             return {}
-        cost = np.einsum("nf,nf->n", self.features.phi(q), self._betas)
-        return {"reward_cost": np.where(with_task, -cost, 0.0), "_reward_cost": with_task}
+        info = {"beta": np.where(with_task[:, None], self._betas, 0.0), "_beta": with_task}
+        if coefficients is not None:
+            info.update(coefficients=np.where(with_task[:, None], coefficients, 0.0),
+                        _coefficients=with_task.copy())
+        return info
+
+    def start_info(self, which, q, coefficients=None) -> dict:
+        """The vector info of a reset of ``which`` at q (N, 2): ``task_info`` and −f(q) where
+        there is a task."""
+        info = self.task_info(which, coefficients)
+        if info:
+            with_task = info["_beta"]
+            cost = np.einsum("nf,nf->n", self.features.phi(q), self._betas)
+            info.update(reward_cost=np.where(with_task, -cost, 0.0), _reward_cost=with_task.copy())
+        return info
 
     def rewards(self, stepped, before, after, dt) -> tuple[np.ndarray, dict]:
         """(rewards (N,), info terms with their ``_key`` masks) of the masses that stepped.
@@ -157,21 +214,23 @@ def cost_image(features, beta, low, high, width: int, height: int) -> np.ndarray
 
 
 def task_from_options(options, features, n=None):
-    """The task reset options give: β (F,) or (N, F), D a (section 3.3), None (clear) or KEEP_TASK.
+    """The task reset options give: (β, coefficients) or DRAW_TASK when they set none.
 
+    β is (F,) or (N, F), or None for no task; coefficients is None, or (K,) or (N, K) when
+    the options give a dictionary D (F, K) and coefficients a, and β = D a (section 3.3).
     n is None for one mass, else N; see ``envs.options.parse_reset_options``.
     """
     given = [k for k in TASK_KEYS if k in options]
     if not given:
-        return KEEP_TASK
+        return DRAW_TASK
     if "beta" in given:
         if len(given) > 1:
             raise ValueError(f"options: give either 'beta' or 'dictionary' with "
                              f"'coefficients', not {given}")
         beta = options["beta"]
         if beta is None:
-            return None
-        return _finite_array(beta, "options['beta']", features.n_features, n, "F")
+            return None, None
+        return _finite_array(beta, "options['beta']", features.n_features, n, "F"), None
     if len(given) != 2:
         missing = sorted(set(TASK_KEYS[1:]) - set(given))
         raise ValueError(f"options: 'dictionary' and 'coefficients' go together; "
@@ -184,7 +243,7 @@ def task_from_options(options, features, n=None):
                                  dictionary.shape[1], n, "K")
     if not np.all(np.isfinite(dictionary)):
         raise ValueError("options['dictionary']: expected finite values")
-    return mix(dictionary, coefficients)
+    return mix(dictionary, coefficients), coefficients
 
 
 def _finite_array(value, name, width, n, letter):

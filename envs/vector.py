@@ -7,7 +7,7 @@ Registered as the ``vector_entry_point`` of ``ifc/Slider-v0``::
 Each sub-env behaves as a ``SliderEnv`` wrapped in ``TimeLimit``; one ``mj_step`` advances all
 of them. Autoreset follows gymnasium's default, next-step mode: the step after a sub-env
 truncates resets it (its action is ignored, reward 0, ``terminated = truncated = False``),
-to a random start and with the task it had.
+to a random start with a newly drawn default task, as a ``SliderEnv`` reset without options.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from gymnasium.vector.utils import batch_space
 from .checks import check_count
 from .multi import MultiSlider
 from .options import parse_reset_options
-from .task import KEEP_TASK, CostTaskBatch
+from .task import DRAW_TASK, CostTaskBatch
 
 __all__ = ["SliderVectorEnv"]
 
@@ -44,10 +44,14 @@ class SliderVectorEnv(VectorEnv, EzPickle):
     -----
     ``reset(options=...)`` takes ``qpos`` (N, 2), ``beta`` (N, F) or (F,), or ``dictionary``
     (F, K) with ``coefficients`` (N, K) or (K,), and gymnasium's ``reset_mask`` (bool (N,)) to
-    reset only some sub-envs. ``reset(seed=s)`` seeds the one generator that draws all
-    random starts. ``info`` holds, per key, an (N, ...) array and a bool (N,) mask ``_key``
+    reset only some sub-envs. Sub-envs reset without a task option get a default task each,
+    a mixture of the primitives of ``ifc.primitives`` (``SliderEnv``'s Starting State).
+    ``reset(seed=s)`` seeds the one generator that draws all random starts, then all
+    default tasks. ``info`` holds, per key, an (N, ...) array and a bool (N,) mask ``_key``
     saying which sub-envs have the entry: ``limit_active`` (N, 2), ``action_clipped``
     (N, 2), and, for sub-envs with a task, ``reward_cost`` and ``reward_velocity`` (N,).
+    The info of a reset, and of a step that autoresets some sub-envs, also gives their new
+    tasks: ``beta`` (N, F) and, for mixtures, ``coefficients`` (N, K).
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -93,6 +97,11 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         return self._tasks.alpha
 
     @property
+    def dictionary(self) -> np.ndarray:
+        """D (F, 6), the primitives of ``ifc.primitives`` whose mixtures are the default tasks."""
+        return self._tasks.dictionary
+
+    @property
     def betas(self) -> np.ndarray:
         """Each sub-env's task β, (N, F) (a copy; rows without a task are zero)."""
         return self._tasks.betas
@@ -112,7 +121,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
                 raise ValueError(f"options['reset_mask']: expected a bool array of shape "
                                  f"({self.num_envs},) with at least one True, got "
                                  f"{mask.dtype} {mask.shape}")
-        qpos, beta = parse_reset_options(options, features=self.features, low=self.sim.low,
+        qpos, task = parse_reset_options(options, features=self.features, low=self.sim.low,
                                          high=self.sim.high, n=self.num_envs,
                                          extra_keys=("reset_mask",))
         which = np.ones(self.num_envs, dtype=bool) if mask is None else mask
@@ -120,7 +129,10 @@ class SliderVectorEnv(VectorEnv, EzPickle):
             qpos = np.empty((self.num_envs, 2))
             qpos[which] = self.np_random.uniform(self.sim.low, self.sim.high,
                                                  size=(int(which.sum()), 2))
-        if beta is not KEEP_TASK:
+        if task is DRAW_TASK:  # after the starts, as in SliderEnv
+            coefficients = self._tasks.draw(which, self.np_random)
+        else:
+            beta, coefficients = task  # coefficients (N, K) or None
             self._tasks.set(which, beta)
         if mask is None or not self._started:
             if not self._started and mask is not None:
@@ -132,7 +144,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         self._steps[which] = 0
         self._autoreset[which] = False
         obs = self.sim.qpos.copy()
-        return obs, self._tasks.start_info(which, self.sim.qpos)
+        return obs, self._tasks.start_info(which, self.sim.qpos, coefficients)
 
     def step(self, actions):
         """Step every sub-env; those that ended at the last step are reset instead (next-step)."""
@@ -151,10 +163,13 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         resetting = self._autoreset.copy()
         limit = self.sim.step(actions)
         stepped = ~resetting
+        new_tasks = {}
         if resetting.any():  # next-step autoreset: these sub-envs restart instead of moving
             starts = self.np_random.uniform(self.sim.low, self.sim.high,
                                             size=(int(resetting.sum()), 2))
             self.sim.place(resetting, starts)
+            new_tasks = self._tasks.task_info(resetting,
+                                              self._tasks.draw(resetting, self.np_random))
             self._steps[resetting] = 0
             limit[resetting] = False
             clipped[resetting] = False
@@ -166,7 +181,8 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         self._autoreset = terminated | truncated
         everyone = np.ones(self.num_envs, dtype=bool)
         info = {"limit_active": limit, "_limit_active": everyone,
-                "action_clipped": clipped, "_action_clipped": everyone.copy(), **terms}
+                "action_clipped": clipped, "_action_clipped": everyone.copy(), **terms,
+                **new_tasks}
         return after, rewards, terminated, truncated, info
 
     def close_extras(self, **kwargs):

@@ -237,7 +237,12 @@ def test_vector_env_matches_sync_vector_env_of_single_envs():
     assert not terminated.any() and not truncated.any()
     assert "reward_cost" not in info and not info["limit_active"].any()  # nobody stepped
     np.testing.assert_array_equal(ours.sim.qvel, 0.0)
-    np.testing.assert_array_equal(ours.betas, betas)  # the task is kept
+    # each restarted sub-env has a newly drawn default task, as a SliderEnv reset gives it
+    assert info["_beta"].all() and info["_coefficients"].all()
+    np.testing.assert_array_equal(info["beta"], ours.betas)
+    np.testing.assert_allclose(ours.betas, info["coefficients"] @ ours.dictionary.T,
+                               rtol=1e-12)
+    assert not np.isclose(ours.betas, betas).all(axis=1).any()
 
 
 def test_vector_env_autoreset_restarts_like_a_fresh_single_env():
@@ -335,3 +340,26 @@ def test_vector_env_rejects_bad_options_and_arguments():
         SliderVectorEnv(num_envs=2, render_mode="rgb_array")
     with pytest.raises(ValueError, match="num_envs"):
         SliderVectorEnv(num_envs=0)
+
+
+def test_vector_env_draws_default_tasks_from_its_seed():
+    def reset(seed, **options):
+        vec = SliderVectorEnv(num_envs=5)
+        return vec, *vec.reset(seed=seed, options=options or None)
+
+    vec, obs, info = reset(2)
+    assert vec.has_task.all() and info["_beta"].all() and info["_coefficients"].all()
+    np.testing.assert_allclose(info["beta"], info["coefficients"] @ vec.dictionary.T,
+                               rtol=1e-12)
+    assert len({row.tobytes() for row in info["beta"]}) == 5
+    _, obs_again, again = reset(2)
+    assert obs_again.tobytes() == obs.tobytes()
+    assert again["beta"].tobytes() == info["beta"].tobytes()
+    _, obs_given, given = reset(2, beta=np.ones(25))
+    assert obs_given.tobytes() == obs.tobytes() and "coefficients" not in given
+    mask = np.array([True, False, True, False, False])
+    before = vec.betas
+    _, info = vec.reset(options={"reset_mask": mask})
+    np.testing.assert_array_equal(info["_beta"], mask)
+    np.testing.assert_array_equal(vec.betas[~mask], before[~mask])
+    assert not np.isclose(vec.betas[mask], before[mask]).all(axis=1).any()

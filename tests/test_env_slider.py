@@ -21,6 +21,7 @@ from envs.rollout import rollout
 from envs.errors import SimulationInstabilityError
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
+from ifc.primitives import default_dictionary
 
 IFC_IDS = sorted(spec_id for spec_id in gym.registry if spec_id.startswith("ifc/"))
 
@@ -130,7 +131,7 @@ def test_reset_places_the_mass_at_rest_at_qpos():
     np.testing.assert_array_equal(obs, [0.25, 0.75])
     np.testing.assert_array_equal(env.data.joint("slide_x").qpos, [0.25])
     np.testing.assert_array_equal(env.data.qvel, [0.0, 0.0])
-    assert info == {}
+    assert set(info) == {"beta", "coefficients", "reward_cost"}  # the default task
 
 
 def test_random_start_covers_the_space_and_follows_the_seed():
@@ -161,23 +162,52 @@ def test_task_from_dictionary_and_coefficients_is_d_times_a():
     env = SliderEnv()
     rng = np.random.default_rng(0)
     dictionary, coefficients = rng.normal(size=(25, 6)), rng.normal(size=6)
-    env.reset(options={"qpos": [0.5, 0.5], "dictionary": dictionary,
-                       "coefficients": coefficients})
+    _, info = env.reset(options={"qpos": [0.5, 0.5], "dictionary": dictionary,
+                                 "coefficients": coefficients})
     np.testing.assert_allclose(env.beta, mix(dictionary, coefficients))
+    np.testing.assert_array_equal(info["coefficients"], coefficients)
 
 
-def test_task_persists_across_resets_until_cleared():
+def test_a_plain_make_draws_a_default_task_at_each_reset():
+    env = gym.make("ifc/Slider-v0")
+    base = env.unwrapped
+    _, info = env.reset(seed=0)
+    coefficients = info["coefficients"]
+    assert coefficients.shape == (6,) and 2 <= np.count_nonzero(coefficients) <= 3
+    assert np.all((coefficients == 0) | ((coefficients >= 0.5) & (coefficients <= 1.5)))
+    np.testing.assert_allclose(info["beta"], base.dictionary @ coefficients, rtol=1e-12)
+    np.testing.assert_array_equal(base.beta, info["beta"])
+    np.testing.assert_array_equal(base.dictionary, default_dictionary(base.features))
+    rewards = [env.step(np.zeros(2))[1] for _ in range(3)]
+    assert all(r != 0.0 for r in rewards)
+    _, again = env.reset(seed=0)
+    assert again["beta"].tobytes() == info["beta"].tobytes()
+    tasks = {env.reset()[1]["beta"].tobytes() for _ in range(5)}
+    assert len(tasks) == 5  # each reset draws a new one
+
+
+def test_the_seed_gives_the_same_start_with_or_without_a_drawn_task():
+    env = SliderEnv()
+    drawn, _ = env.reset(seed=4)
+    given, _ = env.reset(seed=4, options={"beta": np.ones(25)})
+    assert drawn.tobytes() == given.tobytes()
+
+
+def test_options_set_the_task_for_that_reset_and_none_clears_it():
     env = SliderEnv()
     beta = np.ones(25)
-    env.reset(options={"beta": beta})
-    env.reset()
+    _, info = env.reset(options={"beta": beta})
     np.testing.assert_array_equal(env.beta, beta)
+    np.testing.assert_array_equal(info["beta"], beta)
+    assert "coefficients" not in info  # a bare β is no mixture
     _, reward, *_ = env.step(np.zeros(2))
     assert reward != 0.0
-    env.reset(options={"beta": None})
-    assert env.beta is None
+    _, info = env.reset(options={"beta": None})
+    assert env.beta is None and info == {}
     _, reward, _, _, info = env.step(np.zeros(2))
     assert reward == 0.0 and "reward_cost" not in info
+    env.reset()
+    assert env.beta is not None and not np.array_equal(env.beta, beta)  # drawn again
 
 
 # ---------------------------------------------------------------- physics contract
