@@ -6,11 +6,16 @@ import numpy as np
 
 from ifc import GradientPolicy
 
+from .observation import position_of
+
 __all__ = ["DemonstratorPolicy"]
 
 
 class DemonstratorPolicy(GradientPolicy):
-    """The demonstrator's policy: observation q (2,) -> −λ J(q)ᵀ β clipped to ctrl_range.
+    """The demonstrator's policy: observation [q, q̇] (..., 4) -> −λ J(q)ᵀ β clipped to ctrl_range.
+
+    It reads the position q only (eq. 1 is a state feedback on q); positions (..., 2) are
+    accepted as well, as ``ifc.GradientPolicy`` takes them.
 
     Parameters
     ----------
@@ -35,7 +40,11 @@ class DemonstratorPolicy(GradientPolicy):
         base = env.unwrapped
         return cls(base.features, beta, lam, base.ctrl_range)
 
+    def raw(self, obs):
+        """The unclipped command −λ J(q)ᵀ β at the positions of obs (..., 4) or (..., 2): (..., 2)."""
+        return super().raw(position_of(obs))
+
     def command(self, obs):
-        """(clipped, raw) commands for observation(s) obs (..., 2): both (..., 2)."""
+        """(clipped, raw) commands for observation(s) obs (..., 4) or positions (..., 2)."""
         raw = self.raw(obs)
         return np.clip(raw, self.ctrl_range[:, 0], self.ctrl_range[:, 1]), raw

@@ -14,6 +14,7 @@ import numpy as np
 from ifc import Trajectory, unexplained
 
 from .checks import check_count
+from .observation import POSITION
 
 __all__ = ["Rollout", "rollout", "clipped_steps"]
 
@@ -101,9 +102,9 @@ def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
     ----------
     env : gymnasium.Env
         A SliderEnv, possibly wrapped; its episode must last ``n_steps`` (TimeLimit!).
-    policy : callable obs (2,) -> action (2,)
-        E.g. DemonstratorPolicy; if it has ``command(obs) -> (clipped, raw)``, the raw
-        command is recorded too.
+    policy : callable obs (4,) -> action (2,)
+        Given the env's observation [q, q̇]; e.g. DemonstratorPolicy. If it has
+        ``command(obs) -> (clipped, raw)``, the raw command is recorded too.
     qpos : array of shape (2,)
         Start position, inside the state space.
     n_steps : int
@@ -126,7 +127,7 @@ def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
     raw_commands = np.empty((n_steps, 2))
     limit = np.empty(n_steps, dtype=bool)
     rewards = np.empty(n_steps)
-    positions[0] = obs
+    positions[0] = obs[POSITION]
     command = getattr(policy, "command", None)
     for t in range(n_steps):
         if command is not None:
@@ -134,7 +135,7 @@ def rollout(env, policy, qpos, n_steps: int, *, beta=None) -> Rollout:
         else:
             action = raw = np.asarray(policy(obs), dtype=float)
         obs, reward, terminated, truncated, info = env.step(action)
-        positions[t + 1] = obs
+        positions[t + 1] = obs[POSITION]
         commands[t] = np.clip(action, space.low, space.high)
         raw_commands[t] = raw
         limit[t] = bool(np.any(info["limit_active"]))

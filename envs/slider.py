@@ -10,7 +10,9 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from .limits import OneMassLimit
 from .model import ACTUATORS, JOINTS, build_model
+from .observation import observation_space
 from .options import parse_reset_options
 from .render import SceneRenderer
 from .stability import DIVERGENCE_SLICE, raise_if_unstable
@@ -53,13 +55,19 @@ class SliderEnv(gymnasium.Env, EzPickle):
     An action of the wrong shape or with a non-finite value raises ``ValueError``.
 
     ## Observation Space
-    ``Box(0.0, 1.0, (2,), float64)``, from the joints' ``range``: the position q, a new array
-    each step (it shares no memory with the simulation).
+    ``Box([0, 0, -inf, -inf], [1, 1, inf, inf], (4,), float64)``: the state of the mass,
+    position q (bounds from the joints' ``range``) then velocity q̇ (``envs.observation``), a
+    new array each step (it shares no memory with the simulation). The velocity is part of
+    the state: the servo needs ~5 ms to follow a new command, so a mass moving at the start
+    of a step moves on (by ~24% of a step at full speed) whatever the command. The
+    demonstrator's policy reads q only.
 
-    | Num | Observation           | Min | Max | Name (in XML) | Joint | Type (Unit)  |
-    |-----|-----------------------|-----|-----|---------------|-------|--------------|
-    | 0   | x position of mass    | 0   | 1   | slide_x       | slide | position (m) |
-    | 1   | y position of mass    | 0   | 1   | slide_y       | slide | position (m) |
+    | Num | Observation           | Min  | Max | Name (in XML) | Joint | Type (Unit)    |
+    |-----|-----------------------|------|-----|---------------|-------|----------------|
+    | 0   | x position of mass    | 0    | 1   | slide_x       | slide | position (m)   |
+    | 1   | y position of mass    | 0    | 1   | slide_y       | slide | position (m)   |
+    | 2   | x velocity of mass    | -Inf | Inf | slide_x       | slide | velocity (m/s) |
+    | 3   | y velocity of mass    | -Inf | Inf | slide_y       | slide | velocity (m/s) |
 
     ## Rewards
     With a task (drawn at reset, or set through ``reset(options=...)``), section 3.1's
@@ -114,7 +122,10 @@ class SliderEnv(gymnasium.Env, EzPickle):
     | `visual`      | str                 | `"fast"`     | `"fast"` (no shadows, reflections or MSAA, for bulk video) or `"pretty"` |
 
     ## Version History
-    * v0: Initial version: position observation, velocity actuators, limit mask in info.
+    * v0: Initial version: velocity actuators, limit mask in info. Revised in place, as the
+      id is recorded in the benchmark's datasets: the observation gained the velocity
+      (it was the position (2,)); a reset without task options draws a default task (it
+      had none, reward 0); pickling works.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -148,15 +159,16 @@ class SliderEnv(gymnasium.Env, EzPickle):
         ctrl_range = self.model.actuator_ctrlrange[[self.model.actuator(a).id
                                                     for a in ACTUATORS]]
         self._low, self._high = joint_range[:, 0].copy(), joint_range[:, 1].copy()
-        self.observation_space = spaces.Box(self._low, self._high, dtype=np.float64)
+        self.observation_space = observation_space(self._low, self._high)
         self.action_space = spaces.Box(ctrl_range[:, 0].copy(), ctrl_range[:, 1].copy(),
                                        dtype=np.float64)
         self._ctrl_bounds = tuple(ctrl_range.ravel().tolist())  # lo_x, hi_x, lo_y, hi_y
         # live view of the three divergence counters; compared as bytes, the cheapest test
         self._divergence = memoryview(self.data.warning.number[DIVERGENCE_SLICE])
         self._no_divergence = self._divergence.tobytes()
-        self._ctrl, self._qpos = self.data.ctrl, self.data.qpos  # views, for the step loop
-        self._limit_bounds = _limit_bounds(self._index)
+        # views, for the step loop
+        self._ctrl, self._qpos, self._qvel = self.data.ctrl, self.data.qpos, self.data.qvel
+        self._limit_active = OneMassLimit(self._index)
         self._q = [0.0, 0.0]  # last position, as floats (for the velocity term)
 
         self.render_mode = render_mode
@@ -196,7 +208,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
         return self._task.cost(q)
 
     def reset(self, *, seed=None, options=None):
-        """Start an episode at options['qpos'] (or at random) with an optional new task."""
+        """Start an episode at options['qpos'] (or at random) with the options' task (or a
+        drawn one): (obs (4,), info)."""
         super().reset(seed=seed)
         qpos, task = parse_reset_options(options, features=self.features, low=self._low,
                                          high=self._high)
@@ -213,7 +226,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
         self._q = self.data.qpos.tolist()
         if self._scene is not None:
             self._trail = [self._q]
-        return self.data.qpos.copy(), self._task.start_info(self.data.qpos)
+        obs = np.concatenate((self.data.qpos, self.data.qvel))  # a new array: [q, q̇]
+        return obs, self._task.start_info(self.data.qpos)
 
     def _show_task(self):
         """Redraw the floor's heat map for the current task, if rendering."""
@@ -222,7 +236,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
             self._scene.set_cost(self._task.image(self._low, self._high, cols, rows))
 
     def step(self, action):
-        """Hold the commanded velocity for frame_skip physics steps: (q, r, False, False, info)."""
+        """Hold the commanded velocity for frame_skip physics steps: (obs (4,), r, False, False,
+        info)."""
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (2,):
             raise ValueError(f"action: expected shape (2,) (commanded velocities of "
@@ -245,7 +260,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
                 or not (math.isfinite(qx) and math.isfinite(qy))):
             raise_if_unstable(self.model, data)
         if data.maxuse_efc:  # some constraint, so maybe a joint limit, was active
-            limit = self._limit_active()
+            limit = self._limit_active(data)
             data.maxuse_efc = 0  # a high-water mark: re-arm it (mj_resetData zeroes it too)
         else:
             limit = _NO_FLAGS.copy()
@@ -257,19 +272,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
             self._q = position
         if self._trail is not None:
             self._trail.append(position)
-        return q, reward, False, False, info
-
-    def _limit_active(self):
-        """MassIndex.limit_active for this one mass, in plain Python (a few µs cheaper)."""
-        if self._limit_bounds is None:
-            return self._index.limit_active(self.data)[0]
-        history = self.data.history
-        flags = []
-        for samples, low, high, margin in self._limit_bounds:
-            q = history[samples].tolist()
-            # min(q) - low == min(q - low) exactly: rounding is monotonic
-            flags.append(min(q) - low < margin or high - max(q) < margin)
-        return np.array(flags)
+        return np.concatenate((q, self._qvel)), reward, False, False, info
 
     def render(self):
         """The current frame (height, width, 3) uint8 with heat map, mass and trail, or None."""
@@ -285,14 +288,3 @@ class SliderEnv(gymnasium.Env, EzPickle):
         if self._scene is not None:
             self._scene.close()
 
-
-def _limit_bounds(index):
-    """[(history slice, range low, range high, margin)] per joint, if the samples are contiguous."""
-    bounds = []
-    for j, samples in enumerate(index.position_history[0]):
-        if np.any(np.diff(samples) != 1):
-            return None
-        bounds.append((slice(int(samples[0]), int(samples[-1]) + 1),
-                       float(index.range_low[0, j, 0]), float(index.range_high[0, j, 0]),
-                       float(index.margin[0, j, 0])))
-    return bounds

@@ -20,6 +20,7 @@ from gymnasium.vector.utils import batch_space
 
 from .checks import check_count
 from .multi import MultiSlider
+from .observation import observation_space, observe
 from .options import parse_reset_options
 from .task import DRAW_TASK, CostTaskBatch
 
@@ -75,8 +76,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         self.render_mode = None
         self.sim = MultiSlider(self.num_envs, xml_file=xml_file, frame_skip=frame_skip)
         self.dt = self.sim.dt
-        self.single_observation_space = spaces.Box(self.sim.low, self.sim.high,
-                                                   dtype=np.float64)
+        self.single_observation_space = observation_space(self.sim.low, self.sim.high)
         self.single_action_space = spaces.Box(self.sim.ctrl_low, self.sim.ctrl_high,
                                               dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -112,7 +112,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         return self._tasks.has_task
 
     def reset(self, *, seed=None, options=None):
-        """Reset all sub-envs (or those in options['reset_mask']); returns (obs (N, 2), info)."""
+        """Reset all sub-envs (or those in options['reset_mask']); returns (obs (N, 4), info)."""
         super().reset(seed=seed)
         mask = None
         if options is not None and "reset_mask" in options:
@@ -143,7 +143,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
             self.sim.place(which, qpos[which])
         self._steps[which] = 0
         self._autoreset[which] = False
-        obs = self.sim.qpos.copy()
+        obs = observe(self.sim.qpos, self.sim.qvel)  # (N, 4), a new array
         return obs, self._tasks.start_info(which, self.sim.qpos, coefficients)
 
     def step(self, actions):
@@ -183,7 +183,8 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         info = {"limit_active": limit, "_limit_active": everyone,
                 "action_clipped": clipped, "_action_clipped": everyone.copy(), **terms,
                 **new_tasks}
-        return after, rewards, terminated, truncated, info
+        obs = observe(after, self.sim.qvel)
+        return obs, rewards, terminated, truncated, info
 
     def close_extras(self, **kwargs):
         """Nothing to free: the model and data go with the object."""

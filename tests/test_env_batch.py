@@ -186,13 +186,14 @@ def test_make_vec_uses_the_vector_entry_point():
     assert isinstance(vec.unwrapped, SliderVectorEnv)
     assert vec.num_envs == 8 and vec.unwrapped.max_episode_steps == 100
     assert vec.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
-    assert vec.observation_space.shape == (8, 2) and vec.action_space.shape == (8, 2)
-    assert vec.single_observation_space == gym.spaces.Box(0.0, 1.0, (2,), np.float64)
+    assert vec.observation_space.shape == (8, 4) and vec.action_space.shape == (8, 2)
+    assert vec.single_observation_space == SliderEnv().observation_space  # [q, q̇]
     obs, _ = vec.reset(seed=0)
     assert vec.observation_space.contains(obs)
     vec.action_space.seed(0)
     obs, rewards, terminated, truncated, info = vec.step(vec.action_space.sample())
     assert vec.observation_space.contains(obs)
+    np.testing.assert_array_equal(obs[:, 2:], vec.unwrapped.sim.qvel)
     assert rewards.shape == terminated.shape == truncated.shape == (8,)
     assert info["limit_active"].shape == (8, 2) and info["_limit_active"].all()
     vec.close()
@@ -257,7 +258,7 @@ def test_vector_env_autoreset_restarts_like_a_fresh_single_env():
     after = [vec.step(a)[0] for a in actions]
     for i in range(3):
         env = SliderEnv()
-        env.reset(options={"qpos": starts[i]})
+        env.reset(options={"qpos": starts[i, :2]})
         for k in range(2):
             obs, *_ = env.step(actions[k, i])
             np.testing.assert_allclose(after[k][i], obs, rtol=0, atol=1e-12)
@@ -269,7 +270,8 @@ def test_vector_env_reset_mask_resets_only_the_masked():
     moved, *_ = vec.step(np.full((4, 2), 1.0))
     mask = np.array([True, False, True, False])
     obs, _ = vec.reset(options={"reset_mask": mask, "qpos": np.full((4, 2), 0.25)})
-    np.testing.assert_array_equal(obs[mask], 0.25)
+    np.testing.assert_array_equal(obs[mask, :2], 0.25)
+    np.testing.assert_array_equal(obs[mask, 2:], 0.0)
     np.testing.assert_array_equal(obs[~mask], moved[~mask])
     np.testing.assert_array_equal(vec.sim.qvel[mask], 0.0)
     assert np.all(vec.sim.qvel[~mask] > 0.5)

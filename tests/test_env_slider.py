@@ -52,6 +52,8 @@ def test_ids_are_registered_once_and_reimport_is_idempotent():
 
 @pytest.mark.parametrize("env_id", IFC_IDS)
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")  # velocities in m/s
+@pytest.mark.filterwarnings("ignore:.*maximum value is infinity")  # q̇ is unbounded, as Reacher's
+@pytest.mark.filterwarnings("ignore:.*minimum value is -infinity")
 def test_check_env_passes(env_id):
     from envs.gl import gl_status
 
@@ -63,12 +65,14 @@ def test_check_env_passes(env_id):
 def test_module_prefixed_id_works():
     env = gym.make("envs:ifc/Slider-v0")
     obs, _ = env.reset(seed=0)
-    assert obs.shape == (2,)
+    assert obs.shape == (4,)
 
 
 def test_spaces_come_from_the_model():
     env = SliderEnv()
-    assert env.observation_space == gym.spaces.Box(0.0, 1.0, (2,), np.float64)
+    assert env.observation_space == gym.spaces.Box(np.array([0, 0, -np.inf, -np.inf]),
+                                                   np.array([1, 1, np.inf, np.inf]),
+                                                   (4,), np.float64)
     assert env.action_space == gym.spaces.Box(-2.0, 2.0, (2,), np.float64)
     assert env.dt == pytest.approx(0.02)
     assert env.metadata["render_fps"] == 50
@@ -128,7 +132,7 @@ def test_docstring_has_the_gymnasium_sections():
 def test_reset_places_the_mass_at_rest_at_qpos():
     env = SliderEnv()
     obs, info = env.reset(options={"qpos": [0.25, 0.75]})
-    np.testing.assert_array_equal(obs, [0.25, 0.75])
+    np.testing.assert_array_equal(obs, [0.25, 0.75, 0.0, 0.0])
     np.testing.assert_array_equal(env.data.joint("slide_x").qpos, [0.25])
     np.testing.assert_array_equal(env.data.qvel, [0.0, 0.0])
     assert set(info) == {"beta", "coefficients", "reward_cost"}  # the default task
@@ -136,10 +140,10 @@ def test_reset_places_the_mass_at_rest_at_qpos():
 
 def test_random_start_covers_the_space_and_follows_the_seed():
     env = SliderEnv()
-    starts = np.array([env.reset(seed=s)[0] for s in range(200)])
+    starts = np.array([env.reset(seed=s)[0][:2] for s in range(200)])
     assert starts.min() >= 0 and starts.max() <= 1
     assert starts.min() < 0.05 and starts.max() > 0.95
-    again = np.array([env.reset(seed=s)[0] for s in range(200)])
+    again = np.array([env.reset(seed=s)[0][:2] for s in range(200)])
     assert starts.tobytes() == again.tobytes()
 
 
@@ -148,8 +152,10 @@ def test_reward_is_minus_cost_and_velocity_penalty():
     features = env.features
     beta = np.linspace(-1, 1, features.n_features)
     obs, info = env.reset(options={"qpos": [0.3, 0.6], "beta": beta})
+    obs = obs[:2]
     assert info["reward_cost"] == pytest.approx(-(features.phi(obs) @ beta))
     new, reward, terminated, truncated, info = env.step(np.array([0.5, -0.25]))
+    new = new[:2]
     cost = features.phi(new) @ beta
     velocity = (new - obs) / env.dt
     assert info["reward_cost"] == pytest.approx(-cost)
@@ -218,9 +224,35 @@ def test_velocity_tracks_the_command():
     for _ in range(3):
         obs, *_ = env.step(np.array([0.5, -0.25]))
     np.testing.assert_allclose(env.data.qvel, [0.5, -0.25], rtol=1e-3)
+    np.testing.assert_array_equal(obs[2:], env.data.qvel)  # the observed velocity
     before = obs
     after, *_ = env.step(np.array([0.5, -0.25]))
-    np.testing.assert_allclose((after - before) / env.dt, [0.5, -0.25], rtol=1e-3)
+    np.testing.assert_allclose((after[:2] - before[:2]) / env.dt, [0.5, -0.25], rtol=1e-3)
+
+
+def test_the_observation_is_the_whole_state():
+    """Two histories that end in the same [q, q̇] continue alike; the same q with another q̇
+    does not, by a quarter of a step: why the velocity is observed."""
+    def arrive(command):  # at (0.5, 0.5), moving at `command` after 5 steps
+        env = SliderEnv()
+        env.reset(options={"qpos": np.array([0.5, 0.5]) - 5 * env.dt * np.array(command)})
+        for _ in range(5):
+            obs, *_ = env.step(np.array(command))
+        return env, obs
+
+    moving, obs = arrive([1.0, 0.0])
+    np.testing.assert_allclose(obs, [0.5, 0.5, 1.0, 0.0], atol=1e-2)
+    twin = SliderEnv()  # the same state, set directly: no history at all
+    twin.reset(options={"qpos": obs[:2]})
+    twin.data.qvel[:] = obs[2:]
+    mujoco.mj_forward(twin.model, twin.data)
+    still = SliderEnv()
+    still.reset(options={"qpos": obs[:2]})  # the same position, at rest
+    back = np.array([-1.0, 0.0])
+    after = moving.step(back)[0]
+    np.testing.assert_allclose(twin.step(back)[0], after, rtol=0, atol=1e-12)
+    lag = (after[0] - still.step(back)[0][0]) / (moving.dt * 1.0)  # in steps at 1 m/s
+    assert 0.15 < lag < 0.35
 
 
 def test_random_commands_stay_stable_and_inside_the_space():

@@ -13,6 +13,6 @@ def test_readme_python_example_runs(gl):
         namespace = {}
         exec(compile(code, str(README), "exec"), namespace)
     assert namespace["frame"].shape == (480, 480, 3)
-    assert namespace["obs"].shape == (2,)
+    assert namespace["obs"].shape == (4,)  # [x, y, ẋ, ẏ]
     namespace["env"].close()
     namespace["vec"].close()
