@@ -23,7 +23,7 @@ SLIDER_ID = "ifc/Slider-v0"
 """Gymnasium id of the 2-DoF slider (single env and vector env)."""
 
 if SLIDER_ID not in registry:  # idempotent: re-imports and reloads register nothing twice
-    register(id=SLIDER_ID, entry_point="envs.slider:SliderEnv",
+    register(id=SLIDER_ID, entry_point="envs.make:make_slider",  # refuses "human" when made
              vector_entry_point="envs.vector:SliderVectorEnv", max_episode_steps=100)
 
 _EXPORTS = {
@@ -41,6 +41,7 @@ _EXPORTS = {
     "velocity_response": "envs.model",
     "SimulationInstabilityError": "envs.errors",
     "RenderingUnavailableError": "envs.errors",
+    "UnsupportedRenderModeError": "envs.errors",
 }
 
 __all__ = ["SLIDER_ID", *_EXPORTS]

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-__all__ = ["SimulationInstabilityError", "RenderingUnavailableError"]
+__all__ = ["SimulationInstabilityError", "RenderingUnavailableError",
+           "UnsupportedRenderModeError"]
 
 
 class SimulationInstabilityError(RuntimeError):
@@ -15,3 +16,12 @@ class SimulationInstabilityError(RuntimeError):
 
 class RenderingUnavailableError(RuntimeError):
     """No OpenGL backend could create a rendering context; the message says what was tried."""
+
+
+class UnsupportedRenderModeError(ValueError):
+    """A ``render_mode`` the env does not offer, refused when the env is made, not at reset.
+
+    The message names the argument, the value seen and the modes supported. The envs open no
+    window: ``"human"`` is refused rather than left to gymnasium's HumanRendering wrapper,
+    which fails only at the first reset (no pygame, no display).
+    """

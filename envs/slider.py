@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from .errors import UnsupportedRenderModeError
 from .limits import OneMassLimit
 from .model import ACTUATORS, JOINTS, build_model
 from .observation import observation_space
@@ -115,7 +116,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
     | `frame_skip`  | int                 | `10`         | Physics steps per control step; dt = timestep × frame_skip (s) |
     | `features`    | ifc.RBFFeatures     | `None`       | Features φ of the task's cost; None for `RBFFeatures()` (5 × 5 grid, F = 25) |
     | `alpha`       | float               | `1.0`        | Weight α of the velocity penalty in the reward (s²/m²) |
-    | `render_mode` | str                 | `None`       | None or `"rgb_array"` (top-down frames with heat map and trail) |
+    | `render_mode` | str                 | `None`       | None or `"rgb_array"` (top-down frames with heat map and trail); others, `"human"` included, raise `envs.UnsupportedRenderModeError` |
     | `width`       | int                 | `480`        | Frame width (pixels) |
     | `height`      | int                 | `480`        | Frame height (pixels) |
     | `camera`      | str                 | `"top_down"` | Camera to render from: `"top_down"` (orthographic, shows [0, 1]² exactly when square) or `"oblique"` |
@@ -138,8 +139,9 @@ class SliderEnv(gymnasium.Env, EzPickle):
                           alpha=alpha, render_mode=render_mode, width=width, height=height,
                           camera=camera, visual=visual)
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode: expected None or one of "
-                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+            raise UnsupportedRenderModeError(
+                f"render_mode: got {render_mode!r}; SliderEnv supports None or 'rgb_array' "
+                f"(and 'rgb_array_list' through gymnasium.make); it opens no window")
         self._task = CostTask(features, alpha)  # validates features and alpha
         self.model, self._index = build_model(xml_file, frame_skip)
         if self.model.nq != 2 or self.model.nu != 2:

@@ -19,6 +19,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .checks import check_count
+from .errors import UnsupportedRenderModeError
 from .multi import MultiSlider
 from .observation import observation_space, observe
 from .options import parse_reset_options
@@ -65,9 +66,10 @@ class SliderVectorEnv(VectorEnv, EzPickle):
                           xml_file=xml_file, frame_skip=frame_skip, features=features,
                           alpha=alpha, render_mode=render_mode)
         if render_mode is not None:
-            raise ValueError(f"render_mode: SliderVectorEnv does not render (got "
-                             f"{render_mode!r}); render recorded positions with "
-                             f"envs.render_overlay, or use SliderEnv(render_mode='rgb_array')")
+            raise UnsupportedRenderModeError(
+                f"render_mode: got {render_mode!r}; SliderVectorEnv supports only None (render "
+                f"recorded positions with envs.render_overlay, or use "
+                f"SliderEnv(render_mode='rgb_array'))")
         num_envs = check_count(num_envs, "num_envs")
         max_episode_steps = check_count(max_episode_steps, "max_episode_steps")
         self._tasks = CostTaskBatch(num_envs, features, alpha)  # validates features, alpha

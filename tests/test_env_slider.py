@@ -18,7 +18,7 @@ from gymnasium.utils.env_checker import check_env
 from assets import asset_path
 from envs.policy import DemonstratorPolicy
 from envs.rollout import rollout
-from envs.errors import SimulationInstabilityError
+from envs.errors import SimulationInstabilityError, UnsupportedRenderModeError
 from envs.slider import SliderEnv
 from ifc import RBFFeatures, mix
 from ifc.primitives import default_dictionary
@@ -41,7 +41,7 @@ def unstable_xml(tmp_path):
 def test_ids_are_registered_once_and_reimport_is_idempotent():
     assert IFC_IDS == ["ifc/Slider-v0"]
     spec = gym.spec("ifc/Slider-v0")
-    assert spec.entry_point == "envs.slider:SliderEnv"
+    assert spec.entry_point == "envs.make:make_slider"
     assert spec.vector_entry_point == "envs.vector:SliderVectorEnv"
     assert spec.max_episode_steps == 100
     with warnings.catch_warnings():
@@ -469,7 +469,7 @@ def test_bad_reset_options_raise_clear_errors(options, error, message):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"render_mode": "human"}, "render_mode: expected None or one of"),
+    ({"render_mode": "human"}, "render_mode: got 'human'; SliderEnv supports None or"),
     ({"frame_skip": 0}, "frame_skip: expected an int >= 1"),
     ({"frame_skip": 2.5}, "frame_skip: expected an int >= 1"),
     ({"alpha": -1.0}, "alpha: expected a finite value >= 0"),
@@ -481,6 +481,25 @@ def test_bad_reset_options_raise_clear_errors(options, error, message):
 def test_bad_constructor_arguments_raise_clear_errors(kwargs, message):
     with pytest.raises(ValueError, match=message):
         SliderEnv(**kwargs)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: gym.make("ifc/Slider-v0", render_mode="human"),
+    lambda: gym.make_vec("ifc/Slider-v0", num_envs=2, vectorization_mode="sync",
+                         render_mode="human"),
+    lambda: gym.make_vec("ifc/Slider-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                         render_mode="human"),
+], ids=["make", "make_vec sync", "make_vec vector_entry_point"])
+def test_human_rendering_is_refused_when_the_env_is_made(make):
+    with pytest.raises(UnsupportedRenderModeError, match=r"render_mode: got 'human'; \w+ "
+                       r"supports (only )?None"):
+        make()
+
+
+def test_make_keeps_rgb_array_list_through_render_collection():
+    env = gym.make("ifc/Slider-v0", render_mode="rgb_array_list")
+    assert env.render_mode == "rgb_array_list" and env.unwrapped.render_mode == "rgb_array"
+    assert isinstance(env.unwrapped, SliderEnv)
 
 
 def test_missing_or_wrong_mjcf_is_rejected(tmp_path):
