@@ -149,8 +149,9 @@ def test_no_backend_gives_one_error_naming_what_was_tried(monkeypatch):
 
 @pytest.mark.parametrize("environment, expected", [
     ({}, "egl"),                                  # headless, nothing chosen: EGL
-    ({"MUJOCO_GL": "osmesa"}, "osmesa"),          # the user's choice is kept
+    ({"MUJOCO_GL": "glfw"}, "glfw"),              # the user's choice is kept
     ({"DISPLAY": ":0"}, None),                    # a display: MuJoCo's own default (glfw)
+    ({"MUJOCO_GL": "bogus"}, "disable"),          # one MuJoCo would refuse: loaded without GL
 ])
 def test_import_envs_picks_the_gl_backend_and_does_not_import_mujoco(environment, expected):
     base = {k: v for k, v in os.environ.items()
@@ -160,3 +161,53 @@ def test_import_envs_picks_the_gl_backend_and_does_not_import_mujoco(environment
     done = subprocess.run([sys.executable, "-c", code], env={**base, **environment},
                           capture_output=True, text=True, check=True)
     assert done.stdout.split() == [str(expected), "False"]
+
+
+def test_screening_names_what_cannot_load(monkeypatch):
+    assert opengl.screen_backend("disable") == ""
+    assert opengl.screen_backend("glfw") == ""  # loads without a display; fails at rendering
+    assert "not a value MuJoCo accepts (expected one of disable" in opengl.screen_backend("x")
+    tried = []
+
+    def missing(name, mode=0):
+        tried.append(name)
+        raise OSError(f"{name}: cannot open shared object file")
+
+    monkeypatch.setattr(opengl.sys, "platform", "linux")
+    monkeypatch.setattr(opengl.ctypes, "CDLL", missing)
+    assert opengl.screen_backend("OSMesa ") == "libOSMesa.so cannot be loaded (is it installed?)"
+    assert tried[:2] == ["libOSMesa.so", "libOSMesa.so.9"] and tried[-1] == "libOSMesa.so.0"
+
+
+def test_a_refused_backend_is_named_in_the_rendering_error(monkeypatch):
+    monkeypatch.setattr(opengl, "_refused", ("osmesa", "libOSMesa.so cannot be loaded"))
+    monkeypatch.setattr(opengl, "_probe_backend", lambda backend: "" if backend == "egl"
+                        else "no")
+    error = opengl.rendering_unavailable(AttributeError("no GLContext"))
+    assert ("MUJOCO_GL='osmesa' in this process: libOSMesa.so cannot be loaded, so MuJoCo was "
+            "loaded without OpenGL") in str(error)
+    assert "\n" not in error.summary and "Fix: set MUJOCO_GL=egl" in error.summary
+    assert "MUJOCO_GL='osmesa' in this process" in error.summary
+
+
+@pytest.mark.parametrize("mujoco_gl", ["osmesa", "bogus"])
+def test_without_a_loadable_backend_the_env_simulates_and_rendering_says_why(mujoco_gl):
+    if not opengl.screen_backend(mujoco_gl):
+        pytest.skip(f"MUJOCO_GL={mujoco_gl} loads here")
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+    code = ("import envs, numpy as np\n"
+            "from envs.slider import SliderEnv\n"
+            "e = SliderEnv(render_mode='rgb_array')\n"
+            "e.reset(seed=0)\n"
+            "print(e.step(np.zeros(2))[0].shape)\n"
+            "try:\n"
+            "    e.render()\n"
+            "except envs.RenderingUnavailableError as err:\n"
+            "    print(err.summary)\n")
+    done = subprocess.run([sys.executable, "-c", code], env={**env, "MUJOCO_GL": mujoco_gl},
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    shape, summary = done.stdout.splitlines()
+    assert shape == "(4,)"
+    assert summary.startswith(f"could not create an OpenGL context to render (MUJOCO_GL="
+                              f"'{mujoco_gl}' in this process: ")
