@@ -7,6 +7,8 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from envs.gl import require_rendering  # first: envs screens MUJOCO_GL before MuJoCo loads
+from envs.errors import RenderingUnavailableError
 from ifc import RBFFeatures
 
 from . import pipeline
@@ -81,7 +83,14 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
         progress(f"{sum(p.suffix == '.mp4' for p in made)} videos")
 
 
+def _needs_rendering(args) -> bool:
+    """Whether the command renders (the videos): only these need OpenGL."""
+    return args.command == "video" or (args.command == "reproduce" and not args.no_videos)
+
+
 def _run(args):
+    if _needs_rendering(args):
+        require_rendering()  # before any work, not after the fits
     if args.command in SECTION_COMMANDS or args.command == "beyond":
         names = (list(SECTIONS) if args.command == "beyond"
                  else [SECTION_COMMANDS[args.command]])
@@ -174,6 +183,11 @@ def main(argv=None):
         _run(args)
     except (UsageError, DatasetError, OutputError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
+        return 2
+    except RenderingUnavailableError as exc:
+        summary = getattr(exc, "summary", " ".join(str(exc).split()))
+        skip = " Or pass --no-videos." if args.command == "reproduce" else ""
+        print(f"ifc-bench: error: {summary}{skip}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("ifc-bench: interrupted; the old results are untouched", file=sys.stderr)

@@ -1,7 +1,11 @@
 """The ifc-bench command as a user runs it: installed console script, files on disk."""
 
 import json
+import os
 import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -193,3 +197,51 @@ def test_beyond_needs_a_reproduction(tmp_path):
     result = run("online", "--results", str(tmp_path))
     assert result.returncode == 2
     assert "results.json: missing; run 'ifc-bench reproduce --out" in result.stderr
+
+
+# ---------------------------------------------------------------- OpenGL: only rendering needs it
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_here(*args, mujoco_gl):
+    """``python -m eval`` on this checkout's code with MUJOCO_GL=mujoco_gl and no display."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("DISPLAY", "WAYLAND_DISPLAY", "PYOPENGL_PLATFORM")}
+    return subprocess.run([sys.executable, "-m", "eval", *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600, env={**env, "MUJOCO_GL": mujoco_gl})
+
+
+def _skip_if_it_loads(mujoco_gl):
+    from envs.gl import screen_backend
+
+    if not screen_backend(mujoco_gl):
+        pytest.skip(f"MUJOCO_GL={mujoco_gl} loads on this machine")
+
+
+@pytest.mark.parametrize("mujoco_gl", ["osmesa", "bogus"])
+def test_record_needs_no_opengl(mujoco_gl, tmp_path):
+    _skip_if_it_loads(mujoco_gl)
+    result = run_here("record", "--quick", "--out", str(tmp_path / "demos.npz"),
+                      mujoco_gl=mujoco_gl)
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    reference = run_here("record", "--quick", "--out", str(tmp_path / "reference.npz"),
+                         mujoco_gl="disable")
+    assert reference.returncode == 0, reference.stderr
+    assert (tmp_path / "demos.npz").read_bytes() == (tmp_path / "reference.npz").read_bytes()
+
+
+@pytest.mark.parametrize("mujoco_gl", ["osmesa", "bogus", "glfw"])
+def test_rendering_without_opengl_is_one_line_and_exit_2(mujoco_gl, tmp_path):
+    if mujoco_gl != "glfw":
+        _skip_if_it_loads(mujoco_gl)
+    out = tmp_path / "results"
+    result = run_here("reproduce", "--quick", "--out", str(out), mujoco_gl=mujoco_gl)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"ifc-bench: error: could not create an OpenGL context to "
+                               f"render (MUJOCO_GL='{mujoco_gl}' in this process: ")
+    assert "Fix: " in lines[0] and lines[0].endswith("Or pass --no-videos.")
+    assert not out.exists()  # refused before any work
