@@ -46,8 +46,10 @@ class SliderVectorEnv(VectorEnv, EzPickle):
     -----
     ``reset(options=...)`` takes ``qpos`` (N, 2), ``beta`` (N, F) or (F,), or ``dictionary``
     (F, K) with ``coefficients`` (N, K) or (K,), and gymnasium's ``reset_mask`` (bool (N,)) to
-    reset only some sub-envs. Sub-envs reset without a task option get a default task each,
-    a mixture of the primitives of ``ifc.primitives`` (``SliderEnv``'s Starting State).
+    reset only some sub-envs. Observations are (N, 4), row i being sub-env i's [x, y, ẋ, ẏ]
+    (``SliderEnv``'s Observation Space). Sub-envs reset without a task option get a default
+    task each, a mixture of the primitives of ``ifc.primitives`` (``SliderEnv``'s Starting
+    State).
     ``reset(seed=s)`` seeds the one generator that draws all random starts, then all
     default tasks. ``info`` holds, per key, an (N, ...) array and a bool (N,) mask ``_key``
     saying which sub-envs have the entry: ``limit_active`` (N, 2), ``action_clipped``
