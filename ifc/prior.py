@@ -1,0 +1,89 @@
+"""A Gaussian prior on the mixing coefficients, fitted from the training demonstrations (eq. 6).
+
+The flat A-step of eq. 6 infers a new task's coefficients from its one demonstration alone,
+a_i = (DᵀG_iD)⁻¹Dᵀh_i. Under observation noise that estimate is poor along directions the
+demonstration barely excites. The dictionary learner knows more: the training demonstrations'
+coefficients A tell how tasks are distributed. Empirical Bayes turns that into a prior
+a ~ N(μ, Σ), μ and Σ the mean and covariance of A, and the residual variance σ̂² of the
+training fit into the noise level of eq. 5's Gaussian model. The posterior mode is
+
+    a_i = argmin_a ‖Y_i − Φ_i D a‖² + s·σ̂²·(a − μ)ᵀΣ⁻¹(a − μ)
+        = (DᵀG_iD + s·σ̂²·Σ⁻¹)⁻¹ (Dᵀh_i + s·σ̂²·Σ⁻¹μ),
+
+with s = 1 the plain empirical-Bayes weight and s validated otherwise. Noise-free, σ̂² ≈ 0 and
+this is eq. 6.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .linalg import batched_solve
+from .regression import DemoStats
+from .regularizers import nonneg_qp
+from .steps import dictionary_loss
+from .validation import check_coefficients, check_dictionary, check_nonneg
+
+__all__ = ["CoefficientPrior", "infer_with_prior"]
+
+
+@dataclasses.dataclass(frozen=True)
+class CoefficientPrior:
+    """a ~ N(mean, precision⁻¹), and the training fit's residual variance per sample."""
+
+    mean: np.ndarray
+    """μ, shape (K,)."""
+    precision: np.ndarray
+    """Σ⁻¹, shape (K, K)."""
+    noise_variance: float
+    """σ̂², eq. 5's loss per scalar sample of the training fit."""
+
+    @classmethod
+    def fit(cls, stats: DemoStats, dictionary, coefficients, shrinkage=1e-3):
+        """The prior of the training demonstrations' coefficients A (N, K) on D (F, K).
+
+        Σ is A's covariance plus ``shrinkage`` times its mean variance on the diagonal, so
+        that a direction no training task used is unlikely, not impossible.
+        """
+        dictionary = check_dictionary(dictionary, stats.n_features)
+        coefficients = check_coefficients(coefficients, len(stats))
+        if coefficients.shape[1] != dictionary.shape[1]:
+            raise ValueError(f"coefficients: expected {dictionary.shape[1]} columns (the "
+                             f"dictionary's atoms), got {coefficients.shape[1]}")
+        shrinkage = check_nonneg(shrinkage, "shrinkage")
+        k = dictionary.shape[1]
+        centred = coefficients - coefficients.mean(axis=0)
+        cov = centred.T @ centred / max(len(coefficients) - 1, 1)
+        floor = max(np.trace(cov) / k, 1e-12) * max(shrinkage, 1e-12)
+        precision = np.linalg.inv(cov + floor * np.eye(k))
+        loss = max(dictionary_loss(stats, dictionary, coefficients), 0.0)
+        return cls(coefficients.mean(axis=0), (precision + precision.T) / 2,
+                   loss / max(int(stats.n_samples.sum()), 1))
+
+
+def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scale=1.0,
+                     ridge=0.0, positive=False):
+    """Each demonstration's posterior-mode coefficients (module docstring): (M, K).
+
+    ``scale`` is s, the weight of the prior relative to empirical Bayes; 0 gives eq. 6.
+    ``ridge`` adds ridge·‖a‖², as the A-step's ridge does (it keeps a demonstration that
+    barely moved determinate). ``positive`` keeps the coefficients non-negative.
+    """
+    dictionary = check_dictionary(dictionary, stats.n_features)
+    scale = check_nonneg(scale, "scale")
+    ridge = check_nonneg(ridge, "ridge")
+    k = dictionary.shape[1]
+    if prior.mean.shape != (k,):
+        raise ValueError(f"prior: expected {k} coefficients (the dictionary's atoms), got "
+                         f"mean of shape {prior.mean.shape}")
+    n, f = stats.gram.shape[:2]
+    g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)
+    system = np.swapaxes(g_d, 1, 2) @ dictionary                        # Dᵀ G_i D
+    weight = scale * prior.noise_variance * prior.precision              # (K, K)
+    b = stats.moment @ dictionary + weight @ prior.mean
+    system = system + weight + ridge * np.eye(k)
+    if positive:
+        return nonneg_qp(system, b)
+    return batched_solve(system, b)
