@@ -25,11 +25,12 @@ class Config:
     """The policy gain λ of eq. 1."""
     noise_levels: tuple = (0.0, 0.0005, 0.002)
     """Observation noise standard deviations, in state units; the first is the default."""
-    flat_ridge: float = 1e-6
-    """Ridge on ΦᵀΦ for the flat imitator and behavior cloning, relative to its mean diagonal."""
     coef_ridge: float = 1e-8
     """Ridge on the coefficients (A-steps and inference), relative to ΦᵀΦ's mean diagonal:
     it keeps a demonstration that spent most of its time against a wall determinate."""
+    validation_fraction: float = 0.25
+    """Training demonstrations held out to choose every method's hyperparameters (the others
+    are validated on them, ``paper.tuning``); the learners are then refitted on all."""
     n_init: int = 4
     """Initializations of the full learner (the "flat" subspace, then random)."""
     seed: int = 0

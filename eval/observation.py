@@ -7,7 +7,7 @@ from ifc import DemoStats, demo_stats
 from . import streams
 from .dataset import DemoDataset
 
-__all__ = ["observe", "response_of", "train_stats"]
+__all__ = ["observe", "response_of", "observed_train", "train_stats"]
 
 
 def observe(positions, noise, rng):
@@ -22,12 +22,23 @@ def response_of(dataset: DemoDataset):
     return tuple(dataset.meta.get("velocity_response", (1.0,)))
 
 
-def train_stats(train: DemoDataset, noise, level_index, seed, response) -> DemoStats:
-    """Sufficient statistics of the training set as observed at one noise level.
+def observed_train(train: DemoDataset, noise, level_index, seed):
+    """The training positions as observed at one noise level, (N, T + 1, S).
 
-    Its noise is stream ``TRAIN_NOISE`` at ``level_index`` (``streams``).
+    Their noise is stream ``TRAIN_NOISE`` at ``level_index`` (``streams``).
     """
     rng = streams.generator(seed, streams.TRAIN_NOISE, level_index)
+    return observe(train.positions, noise, rng)
+
+
+def train_stats(train: DemoDataset, noise, level_index, seed, response, positions=None
+                ) -> DemoStats:
+    """Sufficient statistics of the training set as observed at one noise level.
+
+    ``positions``: the observed positions if already drawn (``observed_train``).
+    """
+    if positions is None:
+        positions = observed_train(train, noise, level_index, seed)
     return demo_stats(None, train.make_features(), train.lam, mask=train.mask, dt=train.dt,
-                      positions=observe(train.positions, noise, rng), response=response)
+                      positions=positions, response=response)
 

@@ -10,8 +10,9 @@ import numpy as np  # noqa: E402
 
 __all__ = ["plt", "METHOD_LABELS", "panel_row", "style_cosine_panel", "save_figure"]
 
-METHOD_LABELS = {"flat": "flat imitator", "from_coefficients": "from coefficients (4.1)",
-                 "full": "full learner (4.2)", "behavior_cloning": "behavior cloning"}
+METHOD_LABELS = {"flat": "flat imitator", "flat_roughness": "flat + roughness",
+                 "from_coefficients": "from coefficients (4.1)", "full": "full learner (4.2)",
+                 "oracle": "demonstrator's dictionary", "behavior_cloning": "behavior cloning"}
 """Method → its label in the figures and videos."""
 
 

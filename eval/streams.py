@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["RECORD", "PROTOCOL", "TRAIN_NOISE", "DEMO_NOISE", "MODEL_SELECTION",
+__all__ = ["RECORD", "PROTOCOL", "TRAIN_NOISE", "DEMO_NOISE", "VALIDATION", "MODEL_SELECTION",
            "REGRESSIONS", "IDENTIFIABILITY_LEVELS", "ONLINE_DRAWS", "INCREMENTAL_LEVELS",
            "generator"]
 
@@ -22,6 +22,8 @@ TRAIN_NOISE = 2
 """Observation noise on the training positions, per noise level (``observation.train_stats``)."""
 DEMO_NOISE = 3
 """Observation noise on 4.2's one demonstration per task, per noise level."""
+VALIDATION = 4
+"""The training demonstrations held out to choose every method's hyperparameters."""
 MODEL_SELECTION = 20
 """Model selection's noise and held-out split."""
 REGRESSIONS = 50

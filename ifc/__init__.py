@@ -12,6 +12,7 @@ from .flat import FlatImitator, flat_betas
 from .incremental import IncrementalDictionaryLearner
 from .metrics import displacement_l2, match_atoms, principal_angles, relative_l2
 from .online import OnlineDictionaryLearner
+from .prior import CoefficientPrior, infer_with_prior
 from .regression import DemoStats, demo_stats, regression_data
 from .regularizers import huber_fit, lasso_from_stats
 from .rotation import sparsest_rotation
@@ -30,4 +31,5 @@ __all__ = [
     "Estimator", "DictionaryEstimator", "OnlineDictionaryLearner",
     "IncrementalDictionaryLearner", "BehaviorCloning", "huber_fit", "lasso_from_stats",
     "sparsest_rotation", "state_grid", "descent_field", "field_error", "policy_metric",
+    "CoefficientPrior", "infer_with_prior",
 ]

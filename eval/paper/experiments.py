@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import (BehaviorCloning, Trajectory, demo_stats, descent_field, field_error,
-                 flat_betas, infer_coefficients, match_atoms, mix, policy_metric,
+from ifc import (demo_stats, descent_field, field_error, match_atoms, mix, policy_metric,
                  principal_angles, state_grid)
 
 from .. import streams
@@ -24,6 +23,7 @@ from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observe, response_of
 from ..stats import paired_ratio
+from .methods import COST_METHODS, cost_betas, fit_cloner
 from .protocol import (FIELD_GRID, METHODS, PAIRS, STAND_STILL, Protocol, example_tasks,
                        protocol)
 from .samples import Samples, error_key
@@ -72,13 +72,21 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     return out
 
 
-def _inferred_betas(stats, models, config: Config):
-    """Each cost-based method's β for the demonstrations (eqs. 3 and 6): method → (M, F)."""
-    d_coef, d_full = models["from_coefficients"], models["full"]
-    coef_ridge = stats.relative_ridge(config.coef_ridge)
-    return {"flat": flat_betas(stats, stats.relative_ridge(config.flat_ridge)),
-            "from_coefficients": mix(d_coef, infer_coefficients(stats, d_coef, coef_ridge)),
-            "full": mix(d_full, infer_coefficients(stats, d_full, coef_ridge))}
+def _inferred_betas(stats, features, models, true_dictionary, config: Config):
+    """Each cost-based method's β for the demonstrations, tuned (``methods``): method → (M, F).
+
+    The oracle infers on ``true_dictionary``, the demonstrator's own.
+    """
+    dictionaries = {"from_coefficients": models["from_coefficients"], "full": models["full"],
+                    "oracle": true_dictionary}
+    out = {}
+    for method in COST_METHODS:
+        model = None
+        if method in dictionaries:
+            model = (dictionaries[method], models["priors"][method])
+        out[method] = cost_betas(method, stats, features, models["hyperparameters"][method],
+                                 model, config.coef_ridge)
+    return out
 
 
 def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Samples, config,
@@ -93,10 +101,9 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
                         streams.generator(config.seed, streams.DEMO_NOISE, level))
     stats = demo_stats(None, features, train.lam, positions=demo_seen, mask=demo.mask,
                        dt=demo.dt, response=response_of(train))
-    betas = _inferred_betas(stats, models, config)
-    cloner = BehaviorCloning(features, ridge=config.flat_ridge).fit(
-        [Trajectory(demo_seen[i], demo.commands[i], demo.mask[i], demo.dt)
-         for i in range(n_test)])
+    betas = _inferred_betas(stats, features, models, train.dictionary, config)
+    cloner = fit_cloner(features, demo_seen, demo.commands, demo.mask, demo.dt,
+                        models["hyperparameters"]["behavior_cloning"])
     field_errors = _fields(features, train.lam, betas, cloner, p.test_betas)
     out = {}
     for method in METHODS:
@@ -125,6 +132,8 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
         "n_iter": models["n_iter"],
         "dictionary": dictionary_report(train.dictionary, models["full"], features)}
     out[STAND_STILL] = _stand_still(p, samples, level, n_test)
+    out["hyperparameters"] = models["hyperparameters"]
+    out["validation"] = models["validation"]
     out["ratios"] = {f"{a}/{b}": _ratios(samples, level, a, b) for a, b in PAIRS}
     return out
 

@@ -1,45 +1,103 @@
-"""The learners of 4.1 and 4.2 fitted on the training demonstrations, at every noise level."""
+"""The learners of 4.1 and 4.2 fitted on the training demonstrations, at every noise level.
+
+At each level every method's hyperparameters are chosen first, on a validation split of the
+training demonstrations (``tuning``), and the learners are then fitted on all of them with
+the chosen values. The dictionary methods carry the empirical-Bayes prior of their training
+coefficients (``ifc.prior``): the full learner its own fitted A, the 4.1 learner and the
+oracle (the demonstrator's own dictionary) the demonstrator's coefficients.
+"""
 
 from __future__ import annotations
 
-from ifc import DictionaryFromCoefficients, DictionaryLearner
+from ifc import CoefficientPrior, DictionaryFromCoefficients, DictionaryLearner, mix
 
 from ..config import Config
 from ..dataset import DemoDataset
-from ..observation import response_of, train_stats
+from ..observation import observed_train, response_of, train_stats
+from .tuning import GRIDS, Validation, validation_split
 
-__all__ = ["fit_models", "fit_messages"]
+__all__ = ["fit_messages", "fit_models"]
 
 
 def fit_messages(config: Config) -> int:
     """How many progress messages ``fit_models`` sends."""
-    return 2 * len(config.noise_levels)
+    return 3 * len(config.noise_levels)
+
+
+def _full(features, stats, config: Config, lam, roughness):
+    """The full learner (eq. 5 from trajectories alone) with its prior: (D, prior, model)."""
+    model = DictionaryLearner(features, config.n_components, lam=lam,
+                              ridge=stats.relative_ridge(config.coef_ridge), roughness=roughness,
+                              n_init=config.n_init, random_state=config.seed).fit(stats)
+    return model.components_, CoefficientPrior.fit(stats, model.components_,
+                                                   model.coefficients_), model
+
+
+def _known(features, stats, coefficients, lam, dictionary=None):
+    """The 4.1 learner (D from known A; or the demonstrator's D) with the prior of A."""
+    if dictionary is None:
+        dictionary = DictionaryFromCoefficients(features, lam=lam).fit(
+            stats, coefficients).components_
+    return dictionary, CoefficientPrior.fit(stats, dictionary, coefficients)
+
+
+def _tune(train: DemoDataset, features, stats, positions, config: Config, validation):
+    """Score every method's grid on the held-out demonstrations; returns ``Validation``."""
+    fit, held = validation
+    val = Validation(features, train.lam, stats[held], positions[held], train.commands[held],
+                     train.mask[held], train.dt,
+                     mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
+    part = stats[fit]
+    for method in ("flat", "flat_roughness", "behavior_cloning"):
+        val.try_method(method)
+    val.try_method("from_coefficients",
+                   _known(features, part, train.coefficients[fit], train.lam))
+    val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
+                                    train.dictionary))
+    for roughness in GRIDS["full"]["roughness"]:
+        dictionary, prior, _ = _full(features, part, config, train.lam, roughness)
+        val.try_method("full", (dictionary, prior), fixed={"roughness": roughness})
+    return val
 
 
 def fit_models(train: DemoDataset, config: Config, progress=None):
-    """Fit the 4.1 and the full learner at every noise level.
+    """Choose every method's hyperparameters, then fit the learners, at every noise level.
 
-    Returns a list, one dict per noise level, with ``from_coefficients`` and ``full``
-    dictionaries (F, K), the full learner's ``loss``, ``relative_loss`` and ``n_iter``, and
-    ``from_coefficients_first_order``: the 4.1 dictionary fitted with the paper's
-    first-order model (no actuator response), for comparison.
+    Returns a list, one dict per noise level, with
+    - ``from_coefficients``, ``full``, ``from_coefficients_first_order``: dictionaries (F, K),
+      the last the 4.1 dictionary fitted with the paper's first-order model (no actuator
+      response), for comparison;
+    - ``priors``: method → ``CoefficientPrior`` for ``methods.DICTIONARY_METHODS``;
+    - ``hyperparameters``: method → the chosen setting; ``validation``: method → every
+      setting tried with its validation score;
+    - the full learner's ``loss``, ``relative_loss`` and ``n_iter``.
     """
     say = progress or (lambda message: None)
     features = train.make_features()
+    response = response_of(train)
+    split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed)
     fitted = []
     for level_index, noise in enumerate(config.noise_levels):
-        stats = train_stats(train, noise, level_index, config.seed, response_of(train))
+        positions = observed_train(train, noise, level_index, config.seed)
+        stats = train_stats(train, noise, level_index, config.seed, response, positions)
+        say(f"noise {noise:g}: every method's hyperparameters, on {len(split[1])} held-out "
+            f"demonstrations")
+        val = _tune(train, features, stats, positions, config, split)
+        chosen = {method: val.best(method) for method in val.table}
         say(f"noise {noise:g}: dictionary from coefficients (4.1)")
-        from_coef = DictionaryFromCoefficients(features, lam=train.lam).fit(
-            stats, train.coefficients)
+        d_coef, coef_prior = _known(features, stats, train.coefficients, train.lam)
         first_order = DictionaryFromCoefficients(features, lam=train.lam).fit(
-            train_stats(train, noise, level_index, config.seed, (1.0,)), train.coefficients)
+            train_stats(train, noise, level_index, config.seed, (1.0,), positions),
+            train.coefficients)
         say(f"noise {noise:g}: full dictionary learner (4.2)")
-        full = DictionaryLearner(features, config.n_components, lam=train.lam,
-                                 ridge=stats.relative_ridge(config.coef_ridge),
-                                 n_init=config.n_init, random_state=config.seed).fit(stats)
-        fitted.append({"from_coefficients": from_coef.components_, "full": full.components_,
+        d_full, full_prior, full = _full(features, stats, config, train.lam,
+                                         chosen["full"]["roughness"])
+        priors = {"from_coefficients": coef_prior, "full": full_prior,
+                  "oracle": _known(features, stats, train.coefficients, train.lam,
+                                   train.dictionary)[1]}
+        fitted.append({"from_coefficients": d_coef, "full": d_full,
                        "from_coefficients_first_order": first_order.components_,
+                       "priors": priors, "hyperparameters": chosen, "validation": val.table,
                        "loss": full.loss_, "relative_loss": full.loss_ / float(stats.yy.sum()),
                        "n_iter": full.n_iter_})
     return fitted

@@ -19,13 +19,15 @@ __all__ = ["PAPER", "METHODS", "STAND_STILL", "PAIRS", "FIELD_GRID", "N_EXAMPLES
 PAPER = {"experiment_4_1": {"train": {"rel_l2_mean": 0.001127}, "test": {"rel_l2_mean": 0.002675}}}
 """The paper's numbers (section 4.1); it reports none for 4.2."""
 
-METHODS = ("flat", "from_coefficients", "full", "behavior_cloning")
-"""The imitators of 4.2, in table order."""
+METHODS = ("flat", "flat_roughness", "from_coefficients", "full", "oracle", "behavior_cloning")
+"""The imitators of 4.2, in table order; ``oracle`` infers on the demonstrator's own
+dictionary, with the same inference as the full learner (what "good" means)."""
 
 STAND_STILL = "stand_still"
 """4.2's reference row: the imitator that never moves (rel L2 from its start, field error 1)."""
 
-PAIRS = (("full", "flat"), ("full", "from_coefficients"), ("full", "behavior_cloning"),
+PAIRS = (("full", "flat"), ("full", "flat_roughness"), ("full", "from_coefficients"),
+         ("full", "oracle"), ("full", "behavior_cloning"),
          *((method, STAND_STILL) for method in METHODS))
 """The paired ratios 4.2 reports at each level (numerator, denominator)."""
 

@@ -12,9 +12,25 @@ from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
 
 __all__ = ["report_blocks", "render_markdown", "render_html"]
 
-_METHOD_NAMES = {"flat": "flat imitator", "from_coefficients": "dictionary from coefficients (4.1)",
-                 "full": "full dictionary learner", "behavior_cloning": "behavior cloning",
-                 STAND_STILL: "stand still (reference)"}
+_METHOD_NAMES = {"flat": "flat imitator", "flat_roughness": "flat imitator + roughness prior",
+                 "from_coefficients": "dictionary from coefficients (4.1)",
+                 "full": "full dictionary learner",
+                 "oracle": "demonstrator's dictionary (oracle)",
+                 "behavior_cloning": "behavior cloning", STAND_STILL: "stand still (reference)"}
+
+
+def _chosen(exp42):
+    """The hyperparameters table of one level: method, chosen setting, its validation score."""
+    rows = []
+    for method in METHODS:
+        chosen = exp42["hyperparameters"][method]
+        tried = exp42["validation"][method]
+        score = min(row["score"] for row in tried)
+        rows.append([_METHOD_NAMES[method],
+                     ", ".join(f"{name} {value:g}" for name, value in chosen.items()),
+                     f"{_fmt(score)} (of {len(tried)} settings)"])
+    return ("table", ["method", "chosen on the validation split", "validation field error"],
+            rows)
 
 
 def _fmt(value):
@@ -82,7 +98,15 @@ def report_blocks(results, figures=(), videos=()):
                      "The policy-field error compares the commanded velocity field with the "
                      "demonstrator's over a grid of the whole state square, "
                      "√(mean ‖v̂ − v‖²) / √(mean ‖v‖²) per task: 0 is exact, standing "
-                     "still scores 1. The stand-still row is what never moving scores.")]
+                     "still scores 1. The stand-still row is what never moving scores. "
+                     "Every method's hyperparameters are chosen by one rule at each noise "
+                     f"level: {100 * config['validation_fraction']:g}% of the training "
+                     "demonstrations are held out, each is imitated as a task seen once, and "
+                     "the setting with the lowest mean policy-field error wins; the learners "
+                     "are then refitted on all the training demonstrations. Test tasks never "
+                     "touch the choice. The dictionary methods infer coefficients with an "
+                     "empirical-Bayes Gaussian prior fitted on their training coefficients; "
+                     "the oracle does so on the demonstrator's own dictionary.")]
     for level in levels:
         blocks.append(("h3", f"Observation noise σ = {level['noise']:g}"))
         rows = []
@@ -101,6 +125,7 @@ def report_blocks(results, figures=(), videos=()):
                          _ratio(exp42["ratios"][f"{a}/{b}"]["policy_field"]),
                          _ratio(exp42["ratios"][f"{a}/{b}"]["new_start_rel_l2"])]
                         for a, b in PAIRS]))
+        blocks.append(_chosen(exp42))
         fit = level["experiment_4_2"]["full"]["fit"]
         angles = fit["dictionary"]["principal_angles_deg"]
         policy = fit["dictionary"]["principal_angles_deg_policy_metric"]

@@ -146,7 +146,7 @@ def figure_imitators(res: ResultsDir, path, task=0):
 def figure_errors(res: ResultsDir, path):
     """Experiment 4.2's error distributions: methods × same/new start × noise level."""
     levels = res.results["levels"]
-    fig, axes = plt.subplots(2, len(levels), figsize=(5.5 * len(levels), 7.5),
+    fig, axes = plt.subplots(2, len(levels), figsize=(7 * len(levels), 7.5),
                              squeeze=False, constrained_layout=True)
     for c, level in enumerate(levels):
         for r, metric in enumerate(("rel_l2", "disp_l2")):

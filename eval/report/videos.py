@@ -14,8 +14,10 @@ __all__ = ["VIDEO_COLORS", "video_names", "make_videos"]
 
 VIDEO_COLORS = {"demonstrator": ("black", (0.05, 0.05, 0.05)),
                 "flat": ("green", (0.17, 0.63, 0.17)),
+                "flat_roughness": ("olive", (0.74, 0.74, 0.13)),
                 "from_coefficients": ("orange", (1.0, 0.5, 0.05)),
                 "full": ("purple", (0.58, 0.4, 0.74)),
+                "oracle": ("red", (0.84, 0.15, 0.16)),
                 "behavior_cloning": ("blue", (0.12, 0.47, 0.71))}
 """Agent → (colour name, RGB) of its mass and trail: matplotlib's tab palette, and black for
 the demonstrator."""

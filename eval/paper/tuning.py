@@ -1,0 +1,102 @@
+"""Every method's hyperparameters, chosen by one rule on a validation split of the training set.
+
+The rule is 4.2's own protocol, played on training demonstrations held out of the fit: each
+held-out demonstration is a task seen once; a method infers it with each candidate setting,
+and the setting with the lowest mean policy-field error (``ifc.fields``) against the
+demonstrator's task wins. Test tasks never touch the choice. The learners are then fitted
+again on the whole training set with the chosen values (``fitting``).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ifc import descent_field, field_error, state_grid
+
+from .. import streams
+from .methods import cost_betas, fit_cloner
+from .protocol import FIELD_GRID
+
+__all__ = ["PRIOR_SCALES", "GRIDS", "validation_split", "candidates", "Validation"]
+
+PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
+"""The empirical-Bayes prior's weight s (``ifc.prior``); 0 is eq. 6 with the A-step ridge."""
+
+GRIDS = {
+    "flat": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
+    "flat_roughness": {"roughness": (1e-4, 1e-3, 1e-2, 1e-1, 1.0), "ridge": (1e-8, 1e-4, 1e-2)},
+    "from_coefficients": {"prior_scale": PRIOR_SCALES},
+    "full": {"roughness": (0.0, 1e-3, 1e-2), "prior_scale": PRIOR_SCALES},
+    "oracle": {"prior_scale": PRIOR_SCALES},
+    "behavior_cloning": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
+}
+"""Each method's candidate values, per hyperparameter (their product is searched)."""
+
+
+def validation_split(starts, fraction, seed):
+    """Indices (fit, validation) of the training demonstrations; stream ``VALIDATION``.
+
+    ``starts`` (N, S): each demonstration's first position. The split is drawn over the
+    demonstrations sorted by their starts, so it holds out the same demonstrations whatever
+    their order in the dataset. The validation part has round(fraction·N) of them, at least
+    one and at most N − 1; both parts are sorted.
+    """
+    starts = np.asarray(starts, dtype=float)
+    n = len(starts)
+    n_val = min(max(round(fraction * n), 1), n - 1)
+    by_content = np.lexsort(starts.T[::-1])
+    order = by_content[streams.generator(seed, streams.VALIDATION).permutation(n)]
+    return np.sort(order[n_val:]), np.sort(order[:n_val])
+
+
+def candidates(method):
+    """Every setting of ``method``'s grid, as dicts, in grid order."""
+    grid = GRIDS[method]
+    return [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
+
+
+class Validation:
+    """The held-out demonstrations of one noise level and the scores of the settings tried.
+
+    ``stats``: their DemoStats as observed; ``positions`` (V, T + 1, S) as observed,
+    ``commands``, ``mask``: for behavior cloning; ``true_betas`` (V, F): the demonstrator's.
+    """
+
+    def __init__(self, features, lam, stats, positions, commands, mask, dt, true_betas,
+                 coef_ridge):
+        self.features, self.lam, self.stats = features, lam, stats
+        self.positions, self.commands, self.mask, self.dt = positions, commands, mask, dt
+        self.coef_ridge = coef_ridge
+        self.grid = state_grid(features, FIELD_GRID)
+        self.reference = descent_field(features, true_betas, self.grid, lam)
+        self.table = {}
+        """method → list of {"params", "score"}, in the order tried."""
+
+    def score_betas(self, betas):
+        """Mean policy-field error of β (V, F) on the held-out tasks."""
+        return float(field_error(self.reference,
+                                 descent_field(self.features, betas, self.grid, self.lam)).mean())
+
+    def try_method(self, method, model=None, fixed=None):
+        """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness)."""
+        fixed = fixed or {}
+        rows = self.table.setdefault(method, [])
+        for params in candidates(method):
+            if any(params[name] != value for name, value in fixed.items()):
+                continue
+            if method == "behavior_cloning":
+                cloner = fit_cloner(self.features, self.positions, self.commands, self.mask,
+                                    self.dt, params)
+                score = float(field_error(self.reference, cloner.field(self.grid)).mean())
+            else:
+                score = self.score_betas(cost_betas(method, self.stats, self.features, params,
+                                                    model, self.coef_ridge))
+            rows.append({"params": params, "score": score})
+
+    def best(self, method):
+        """The setting with the lowest score (the first tried among equals)."""
+        rows = self.table[method]
+        return dict(rows[int(np.argmin([row["score"] for row in rows]))]["params"])
+

@@ -1,0 +1,108 @@
+"""The fair protocol of 4.2: one validation rule for every method, and the empirical-Bayes prior."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from eval.config import Config
+from eval.paper import METHODS, fit_models
+from eval.paper.tuning import GRIDS, candidates, validation_split
+from eval.primitives import default_dictionary, sample_mixtures
+from ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
+                 infer_coefficients, infer_with_prior, mix)
+
+
+def _stats(n, noise, seed=0, t=60):
+    rng = np.random.default_rng(seed)
+    features = RBFFeatures()
+    dictionary = default_dictionary(features)
+    coefficients = sample_mixtures(rng, n)
+    positions, mask = first_order_rollout(features, mix(dictionary, coefficients),
+                                          rng.uniform(0, 1, (n, 2)), t, dt=0.02)
+    seen = positions + rng.normal(0, noise, positions.shape) if noise else positions
+    return features, dictionary, coefficients, demo_stats(None, features, positions=seen,
+                                                          mask=mask, dt=0.02)
+
+
+def test_the_split_is_disjoint_complete_seeded_and_blind_to_the_order():
+    starts = np.random.default_rng(0).uniform(0, 1, (40, 2))
+    fit, val = validation_split(starts, 0.25, seed=3)
+    assert len(val) == 10 and len(fit) == 30
+    assert sorted(np.concatenate([fit, val])) == list(range(40))
+    again = validation_split(starts, 0.25, seed=3)
+    assert all(np.array_equal(a, b) for a, b in zip((fit, val), again))
+    assert not np.array_equal(val, validation_split(starts, 0.25, seed=4)[1])
+    # The same demonstrations are held out when the dataset comes in another order.
+    order = np.random.default_rng(1).permutation(40)
+    _, val_permuted = validation_split(starts[order], 0.25, seed=3)
+    assert sorted(order[val_permuted]) == sorted(val)
+    assert len(validation_split(starts[:3], 0.01, seed=0)[1]) == 1     # never an empty split
+
+
+def test_every_method_has_a_grid_and_full_searches_the_product():
+    assert set(GRIDS) == set(METHODS)
+    full = candidates("full")
+    assert len(full) == np.prod([len(v) for v in GRIDS["full"].values()])
+    assert {tuple(sorted(c)) for c in full} == {("prior_scale", "roughness")}
+
+
+def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
+    _, dictionary, coefficients, clean = _stats(120, 0.0)
+    prior = CoefficientPrior.fit(clean, dictionary, coefficients)
+    assert prior.noise_variance < 1e-12
+    np.testing.assert_allclose(infer_with_prior(clean, dictionary, prior, 1.0),
+                               infer_coefficients(clean, dictionary), atol=1e-6)
+    _, _, _, noisy = _stats(120, 0.002)
+    prior = CoefficientPrior.fit(noisy, dictionary, coefficients)
+    assert prior.noise_variance > 1e-6
+    plain = np.abs(infer_with_prior(noisy, dictionary, prior, 0.0) - coefficients).mean()
+    bayes = np.abs(infer_with_prior(noisy, dictionary, prior, 1.0) - coefficients).mean()
+    assert bayes < 0.8 * plain
+    with pytest.raises(ValueError, match="scale: expected"):
+        infer_with_prior(noisy, dictionary, prior, -1.0)
+    with pytest.raises(ValueError, match="prior: expected 5 coefficients"):
+        infer_with_prior(noisy, dictionary[:, :5], prior)
+
+
+def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
+    """The choice is the argmin of the validation table, and the test tasks play no part:
+    the same training set gives the same choice whatever the evaluation draws."""
+    from eval.pipeline import record
+    config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
+                                 n_init=1, noise_levels=(0.001,))
+    dataset = record(config)
+    level, = fit_models(dataset, config)
+    for method in METHODS:
+        rows = level["validation"][method]
+        assert len(rows) == len(candidates(method))
+        best = min(rows, key=lambda row: row["score"])
+        assert level["hyperparameters"][method] == best["params"]
+    again, = fit_models(dataset, dataclasses.replace(config, n_test=9, n_new_starts=3))
+    assert again["hyperparameters"] == level["hyperparameters"]
+    np.testing.assert_array_equal(again["full"], level["full"])
+
+
+def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set():
+    """Issue 10: permuting the training demonstrations moves no headline mean by over 5%
+    (noise-free, so that the permutation does not also re-pair the noise draws)."""
+    from eval.body import Body
+    from eval.paper import evaluate
+    from eval.pipeline import record
+    config = dataclasses.replace(Config(), n_train=40, n_test=12, n_steps=60, n_new_starts=2,
+                                 n_init=1, noise_levels=(0.0,))
+    dataset = record(config)
+    order = np.random.default_rng(7).permutation(len(dataset))
+    permuted = dataclasses.replace(dataset, **{
+        name: getattr(dataset, name)[order]
+        for name in ("positions", "commands", "limit", "clipped", "coefficients")})
+    body = Body.for_dataset(dataset, config.n_steps)
+    means = []
+    for data in (dataset, permuted):
+        levels, _ = evaluate(data, fit_models(data, config), body, config)
+        exp42 = levels[0]["experiment_4_2"]
+        means.append({m: exp42[m]["policy_field"]["field_error_mean"] for m in METHODS}
+                     | {f"{m} new start": exp42[m]["new_start"]["rel_l2_mean"]
+                        for m in METHODS})
+    for name, value in means[0].items():
+        assert means[1][name] == pytest.approx(value, rel=0.05), name
