@@ -8,6 +8,7 @@ import pytest
 from conftest import run
 
 from eval import cli
+from eval.paper import METHODS
 
 @pytest.mark.parametrize("args, needle", [
     (["--bogus"], "unrecognized arguments: --bogus"),
@@ -60,7 +61,7 @@ def test_reproduce_writes_the_schema(quick_results):
         assert 0 <= summary["rel_l2_mean"] < 1
         lo, hi = summary["rel_l2_ci95"]
         assert lo <= summary["rel_l2_mean"] <= hi
-    for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+    for method in METHODS:
         for start in ("same_start", "new_start"):
             summary = results["experiment_4_2"][method][start]
             assert {"rel_l2_mean", "rel_l2_median", "disp_l2_mean", "disp_l2_median"} <= set(summary)
@@ -76,7 +77,7 @@ def test_reproduce_reports_the_policy_field_and_a_stand_still_row(quick_results)
     results = json.loads((quick_results / "results.json").read_text())
     for level in results["levels"]:
         exp42 = level["experiment_4_2"]
-        for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+        for method in METHODS:
             assert exp42[method]["policy_field"]["field_error_mean"] >= 0
         still = exp42["stand_still"]
         assert still["policy_field"]["field_error_mean"] == 1.0
@@ -150,7 +151,17 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     assert result.returncode == 0, result.stderr
     beyond = json.loads((out / "results.json").read_text())["beyond"]
     assert set(beyond) == {"robustness", "identifiability", "model_selection", "online",
-                           "incremental", "regressions"}
+                           "incremental", "regressions", "seeds"}
+    seeds = beyond["seeds"]
+    assert len(seeds["seeds"]) == len(seeds["per_seed"]) == 2
+    for level, first in zip(seeds["levels"], seeds["per_seed"][0]):
+        full = level["field_error"]["full"]
+        assert full["ci95"][0] <= full["mean"] <= full["ci95"][1]
+        # The reproduction's own seed is read back, not recomputed.
+        assert first["field_error"]["full"] == pytest.approx(
+            json.loads((quick_results / "results.json").read_text())["levels"][
+                seeds["levels"].index(level)]["experiment_4_2"]["full"]["policy_field"][
+                "field_error_mean"])
     for table in beyond["regressions"]["conditions"].values():
         assert set(table) == {"flat", "coefficients"}
         for rows in table.values():
@@ -163,7 +174,7 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     noise_curve = beyond["robustness"]["axes"]["noise"]
     assert [row["value"] for row in noise_curve] == [0.0, 0.001]
     for row in noise_curve:
-        for method in ("flat", "from_coefficients", "full", "behavior_cloning"):
+        for method in METHODS:
             lo, hi = row[method]["ci95"]
             assert lo <= row[method]["mean"] <= hi
     for level in beyond["identifiability"]["levels"]:
@@ -184,7 +195,8 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
     assert online[-1]["batch_stats_bytes"] > online[0]["batch_stats_bytes"]
     page = (out / "report.html").read_text()
     for figure in ("fig5_robustness.png", "fig6_identifiability.png", "fig7_model_selection.png",
-                   "fig8_online.png", "fig9_incremental.png", "fig10_regressions.png"):
+                   "fig8_online.png", "fig9_incremental.png", "fig10_regressions.png",
+                   "fig11_seeds.png"):
         assert (out / figure).is_file() and figure in page
     assert "Beyond the paper" in page
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
-from . import identifiability, incremental, model_selection, online, regressions, robustness
+from . import (identifiability, incremental, model_selection, online, regressions, robustness,
+               seeds)
 
 __all__ = ["Section", "SECTIONS", "summary_lines"]
 
@@ -45,6 +46,7 @@ SECTIONS = {
                            incremental.plot_incremental, incremental.summary),
     "regressions": Section(regressions.FIGURE, regressions.TITLE, regressions.run,
                            regressions.plot_regressions, regressions.summary),
+    "seeds": Section(seeds.FIGURE, seeds.TITLE, seeds.run, seeds.plot_seeds, seeds.summary),
 }
 """Section name → its Section, in report order."""
 
