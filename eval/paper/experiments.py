@@ -67,6 +67,10 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
         for split, ref, coef, starts in (
             ("train", p.ref_train, train.coefficients, p.train_eval_starts),
             ("test", p.ref_test, p.test_coefficients, p.test_eval_starts))}
+    # Known coefficients fix the atoms' order and scale: each atom's error, ‖d̂_k − d_k‖/‖d_k‖.
+    for entry, learned in ((out, d_coef), (out["first_order_model"], d_first)):
+        entry["atom_relative_error"] = (np.linalg.norm(learned - train.dictionary, axis=0)
+                                        / np.linalg.norm(train.dictionary, axis=0)).tolist()
     if shown is not None:
         samples.example("4.1", "imitator", value=rep_train.positions[shown])
     return out

@@ -87,6 +87,15 @@ def report_blocks(results, figures=(), videos=()):
                         f"({', '.join(f'{h:.3g}' for h in taps[:4])}, …) measured from the "
                         "MuJoCo model's impulse response. The first-order rows fit the paper's "
                         "model, dq/dt = −λJᵀβ at once, on the same data."))
+    exact = default["experiment_4_1"]["atom_relative_error"]
+    first = default["experiment_4_1"]["first_order_model"]["atom_relative_error"]
+    blocks.append(("p", "Why the servo model's errors are near zero: the body's servo is linear, "
+                        "so eq. 2 with its taps holds exactly and 4.1 is one least-squares "
+                        "solve; this is an exact-model result, not better learning. Each atom's "
+                        "error ‖d̂ − d‖/‖d‖ is at most "
+                        f"{_fmt(max(exact))} with the servo model, and "
+                        f"{_fmt(min(first))}–{_fmt(max(first))} with the first-order model, "
+                        "whose trajectory errors look small."))
     cos = default["experiment_4_1"]["dictionary"]["cosine"]
     blocks.append(("p", "Learned atoms against the demonstrator's, after matching: cosine "
                         f"similarity {', '.join(f'{c:.4f}' for c in cos)}."))
