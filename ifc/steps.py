@@ -111,15 +111,19 @@ class PackedGram:
         self.gram_upper = np.ascontiguousarray(stats.gram[:, self.iu[0], self.iu[1]])
         self.moment = stats.moment
 
-    def normal_equations(self, coefficients, minus=None):
+    def normal_equations(self, coefficients, minus=None, second=None):
         """Q = Σ_i (a_i a_iᵀ) ⊗ G_i (FK×FK, vec column-major) and r = Σ_i a_i ⊗ h_i (FK).
 
         With ``minus`` (N, F, F), symmetric matrices P_i, Q is Σ_i (a_i a_iᵀ) ⊗ (G_i − P_i).
+        With ``second`` (N, K, K), symmetric, it stands for a_i a_iᵀ in Q (E[a_i a_iᵀ] of EM).
         """
         f = self.f
         k = coefficients.shape[1]
         ku = np.triu_indices(k)
-        outer = coefficients[:, ku[0]] * coefficients[:, ku[1]]              # (N, K(K+1)/2)
+        if second is None:
+            outer = coefficients[:, ku[0]] * coefficients[:, ku[1]]          # (N, K(K+1)/2)
+        else:
+            outer = second[:, ku[0], ku[1]]
         upper = np.zeros((len(ku[0]), f, f))
         upper[:, self.iu[0], self.iu[1]] = outer.T @ self.gram_upper
         full = upper + np.swapaxes(upper, 1, 2)

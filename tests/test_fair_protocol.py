@@ -44,7 +44,7 @@ def test_every_method_has_a_grid_and_full_searches_the_product():
     assert set(GRIDS) == set(METHODS)
     full = candidates("full")
     assert len(full) == np.prod([len(v) for v in GRIDS["full"].values()])
-    assert {tuple(sorted(c)) for c in full} == {("prior_scale", "roughness")}
+    assert {tuple(sorted(c)) for c in full} == {("em_iter", "prior_scale", "roughness")}
 
 
 def test_the_prior_is_eq_6_without_noise_and_helps_under_it():

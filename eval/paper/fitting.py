@@ -3,13 +3,16 @@
 At each level every method's hyperparameters are chosen first, on a validation split of the
 training demonstrations (``tuning``), and the learners are then fitted on all of them with
 the chosen values. The dictionary methods carry the empirical-Bayes prior of their training
-coefficients (``ifc.prior``): the full learner its own fitted A, the 4.1 learner and the
-oracle (the demonstrator's own dictionary) the demonstrator's coefficients.
+coefficients (``ifc.prior``): the full learner its own fitted A (or, when its EM refinement
+is chosen, ``ifc.em``'s prior), the 4.1 learner and the oracle (the demonstrator's own
+dictionary) the demonstrator's coefficients.
 """
 
 from __future__ import annotations
 
 from ifc import CoefficientPrior, DictionaryFromCoefficients, DictionaryLearner, mix
+from ifc.em import em_dictionary
+from ifc.steps import a_step
 
 from ..config import Config
 from ..dataset import DemoDataset
@@ -25,12 +28,24 @@ def fit_messages(config: Config) -> int:
 
 
 def _full(features, stats, config: Config, lam, roughness):
-    """The full learner (eq. 5 from trajectories alone) with its prior: (D, prior, model)."""
+    """The full learner's alternating fit (eq. 5 from trajectories alone), its prior, and the
+    penalized statistics it minimized: (D, prior, model, penalized)."""
     model = DictionaryLearner(features, config.n_components, lam=lam,
                               ridge=stats.relative_ridge(config.coef_ridge), roughness=roughness,
                               n_init=config.n_init, random_state=config.seed).fit(stats)
-    return model.components_, CoefficientPrior.fit(stats, model.components_,
-                                                   model.coefficients_), model
+    return (model.components_, CoefficientPrior.fit(stats, model.components_,
+                                                    model.coefficients_),
+            model, stats.with_roughness(features, model.roughness_penalty_))
+
+
+def _refined(stats, fitted, em_iter):
+    """The alternating fit, or its EM refinement (``ifc.em``) if ``em_iter``: (D, prior)."""
+    dictionary, prior, model, penalized = fitted
+    if not em_iter:
+        return dictionary, prior
+    refined, prior, _ = em_dictionary(stats, dictionary, model.coefficients_,
+                                      penalized=penalized, n_iter=em_iter)
+    return refined, prior
 
 
 def _known(features, stats, coefficients, lam, dictionary=None):
@@ -55,8 +70,10 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
     val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
                                     train.dictionary))
     for roughness in GRIDS["full"]["roughness"]:
-        dictionary, prior, _ = _full(features, part, config, train.lam, roughness)
-        val.try_method("full", (dictionary, prior), fixed={"roughness": roughness})
+        fitted = _full(features, part, config, train.lam, roughness)
+        for em_iter in GRIDS["full"]["em_iter"]:
+            val.try_method("full", _refined(part, fitted, em_iter),
+                           fixed={"roughness": roughness, "em_iter": em_iter})
     return val
 
 
@@ -70,7 +87,8 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
     - ``priors``: method → ``CoefficientPrior`` for ``methods.DICTIONARY_METHODS``;
     - ``hyperparameters``: method → the chosen setting; ``validation``: method → every
       setting tried with its validation score;
-    - the full learner's ``loss``, ``relative_loss`` and ``n_iter``.
+    - the full learner's ``loss`` L(D, A*(D)) of eq. 5 at its final D, ``relative_loss``
+      (÷ ‖Y‖²) and ``n_iter``, the alternating fit's iterations.
     """
     say = progress or (lambda message: None)
     features = train.make_features()
@@ -90,14 +108,16 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
             train_stats(train, noise, level_index, config.seed, (1.0,), positions),
             train.coefficients)
         say(f"noise {noise:g}: full dictionary learner (4.2)")
-        d_full, full_prior, full = _full(features, stats, config, train.lam,
-                                         chosen["full"]["roughness"])
+        fitted_full = _full(features, stats, config, train.lam, chosen["full"]["roughness"])
+        full = fitted_full[2]
+        d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"])
+        loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
         priors = {"from_coefficients": coef_prior, "full": full_prior,
                   "oracle": _known(features, stats, train.coefficients, train.lam,
                                    train.dictionary)[1]}
         fitted.append({"from_coefficients": d_coef, "full": d_full,
                        "from_coefficients_first_order": first_order.components_,
                        "priors": priors, "hyperparameters": chosen, "validation": val.table,
-                       "loss": full.loss_, "relative_loss": full.loss_ / float(stats.yy.sum()),
+                       "loss": loss, "relative_loss": loss / float(stats.yy.sum()),
                        "n_iter": full.n_iter_})
     return fitted

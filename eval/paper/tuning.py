@@ -19,16 +19,19 @@ from .. import streams
 from .methods import cost_betas, fit_cloner
 from .protocol import FIELD_GRID
 
-__all__ = ["PRIOR_SCALES", "GRIDS", "validation_split", "candidates", "Validation"]
+__all__ = ["PRIOR_SCALES", "EM_ITER", "GRIDS", "validation_split", "candidates", "Validation"]
 
 PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
 """The empirical-Bayes prior's weight s (``ifc.prior``); 0 is eq. 6 with the A-step ridge."""
+
+EM_ITER = 200
+"""EM iterations after the full learner's alternating fit (``ifc.em``), when chosen."""
 
 GRIDS = {
     "flat": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
     "flat_roughness": {"roughness": (1e-4, 1e-3, 1e-2, 1e-1, 1.0), "ridge": (1e-8, 1e-4, 1e-2)},
     "from_coefficients": {"prior_scale": PRIOR_SCALES},
-    "full": {"roughness": (0.0, 1e-3, 1e-2), "prior_scale": PRIOR_SCALES},
+    "full": {"roughness": (0.0, 1e-3, 1e-2), "em_iter": (0, EM_ITER), "prior_scale": PRIOR_SCALES},
     "oracle": {"prior_scale": PRIOR_SCALES},
     "behavior_cloning": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
 }

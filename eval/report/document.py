@@ -27,7 +27,8 @@ def _chosen(exp42):
         tried = exp42["validation"][method]
         score = min(row["score"] for row in tried)
         rows.append([_METHOD_NAMES[method],
-                     ", ".join(f"{name} {value:g}" for name, value in chosen.items()),
+                     ", ".join(f"{name.replace('_', ' ')} {value:g}"
+                               for name, value in chosen.items()),
                      f"{_fmt(score)} (of {len(tried)} settings)"])
     return ("table", ["method", "chosen on the validation split", "validation field error"],
             rows)
