@@ -12,9 +12,26 @@ from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
 
 __all__ = ["report_blocks", "render_markdown", "render_html"]
 
-_METHOD_NAMES = {"flat": "flat imitator", "from_coefficients": "dictionary from coefficients (4.1)",
-                 "full": "full dictionary learner", "behavior_cloning": "behavior cloning",
-                 STAND_STILL: "stand still (reference)"}
+_METHOD_NAMES = {"flat": "flat imitator", "flat_roughness": "flat imitator + roughness prior",
+                 "from_coefficients": "dictionary from coefficients (4.1)",
+                 "full": "full dictionary learner",
+                 "oracle": "demonstrator's dictionary (oracle)",
+                 "behavior_cloning": "behavior cloning", STAND_STILL: "stand still (reference)"}
+
+
+def _chosen(exp42):
+    """The hyperparameters table of one level: method, chosen setting, its validation score."""
+    rows = []
+    for method in METHODS:
+        chosen = exp42["hyperparameters"][method]
+        tried = exp42["validation"][method]
+        score = min(row["score"] for row in tried)
+        rows.append([_METHOD_NAMES[method],
+                     ", ".join(f"{name.replace('_', ' ')} {value:g}"
+                               for name, value in chosen.items()),
+                     f"{_fmt(score)} (of {len(tried)} settings)"])
+    return ("table", ["method", "chosen on the validation split", "validation field error"],
+            rows)
 
 
 def _fmt(value):
@@ -71,6 +88,15 @@ def report_blocks(results, figures=(), videos=()):
                         f"({', '.join(f'{h:.3g}' for h in taps[:4])}, …) measured from the "
                         "MuJoCo model's impulse response. The first-order rows fit the paper's "
                         "model, dq/dt = −λJᵀβ at once, on the same data."))
+    exact = default["experiment_4_1"]["atom_relative_error"]
+    first = default["experiment_4_1"]["first_order_model"]["atom_relative_error"]
+    blocks.append(("p", "Why the servo model's errors are near zero: the body's servo is linear, "
+                        "so eq. 2 with its taps holds exactly and 4.1 is one least-squares "
+                        "solve; this is an exact-model result, not better learning. Each atom's "
+                        "error ‖d̂ − d‖/‖d‖ is at most "
+                        f"{_fmt(max(exact))} with the servo model, and "
+                        f"{_fmt(min(first))}–{_fmt(max(first))} with the first-order model, "
+                        "whose trajectory errors look small."))
     cos = default["experiment_4_1"]["dictionary"]["cosine"]
     blocks.append(("p", "Learned atoms against the demonstrator's, after matching: cosine "
                         f"similarity {', '.join(f'{c:.4f}' for c in cos)}."))
@@ -82,7 +108,15 @@ def report_blocks(results, figures=(), videos=()):
                      "The policy-field error compares the commanded velocity field with the "
                      "demonstrator's over a grid of the whole state square, "
                      "√(mean ‖v̂ − v‖²) / √(mean ‖v‖²) per task: 0 is exact, standing "
-                     "still scores 1. The stand-still row is what never moving scores.")]
+                     "still scores 1. The stand-still row is what never moving scores. "
+                     "Every method's hyperparameters are chosen by one rule at each noise "
+                     f"level: {100 * config['validation_fraction']:g}% of the training "
+                     "demonstrations are held out, each is imitated as a task seen once, and "
+                     "the setting with the lowest mean policy-field error wins; the learners "
+                     "are then refitted on all the training demonstrations. Test tasks never "
+                     "touch the choice. The dictionary methods infer coefficients with an "
+                     "empirical-Bayes Gaussian prior fitted on their training coefficients; "
+                     "the oracle does so on the demonstrator's own dictionary.")]
     for level in levels:
         blocks.append(("h3", f"Observation noise σ = {level['noise']:g}"))
         rows = []
@@ -101,6 +135,7 @@ def report_blocks(results, figures=(), videos=()):
                          _ratio(exp42["ratios"][f"{a}/{b}"]["policy_field"]),
                          _ratio(exp42["ratios"][f"{a}/{b}"]["new_start_rel_l2"])]
                         for a, b in PAIRS]))
+        blocks.append(_chosen(exp42))
         fit = level["experiment_4_2"]["full"]["fit"]
         angles = fit["dictionary"]["principal_angles_deg"]
         policy = fit["dictionary"]["principal_angles_deg_policy_metric"]
