@@ -177,11 +177,11 @@ def rendering(repeats, size=480, n_frames=100):
     states = []
 
     def ours():  # one episode, a frame per control step, the trail growing to n_frames
-        obs, _ = env.reset(options={"qpos": starts[0]})
+        obs, _ = env.reset(options={"qpos": starts[0], "beta": betas[0]})
         states.clear()
         for _ in range(n_frames):
             obs, *_ = env.step(policy(obs))
-            states.append(obs)
+            states.append(obs[:2])                  # the position part of [x, y, ẋ, ẏ]
             env.render()
 
     ours()
