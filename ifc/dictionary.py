@@ -14,10 +14,15 @@ lowers the objective by less than ``tol`` times itself.
   responds: it converges in a few iterations where the alternating steps crawl along the
   ill-conditioned valleys of eq. 5.
 - Initialization. ``"random"``: Gaussian atoms (the paper's). ``"flat"``: the leading
-  K-dimensional subspace of the per-demonstration ridge flat estimates (``flat_subspace``).
-  An array: these atoms, e.g. an unconstrained fit, to start a constrained one inside its span.
-  With ``n_init`` > 1 the later runs start from random atoms, and the run with the lowest final
-  objective is kept.
+  subspace of the per-demonstration ridge flat estimates (``flat_subspace``). An array: these
+  atoms, e.g. an unconstrained fit, to start a constrained one inside its span. With
+  ``n_init`` > 1 the later runs start from random atoms; the lowest final objective is kept.
+- Continuation (``overparam`` = p, default 2; ``continuation.py``). A string ``init`` starts
+  K + p atoms, then each fit's leading β directions start the next with one atom fewer, down
+  to K. At K atoms alone eq. 5 has spurious minima that the D-steps do not leave.
+  It does not apply to an ``init`` array (already K atoms) or with ``positive`` or ``l1``
+  (the SVD that steps down ignores their constraints): those run at K atoms only, as does
+  ``overparam=0`` or data too small for K + 1 atoms (``extra_atoms``).
 - Coefficient penalties. ``ridge``·‖a_i‖² and ``l1``·‖a_i‖₁ apply in every A-step and in
   ``transform``; ``positive`` makes the A-steps non-negative (with ``l1``, the non-negative
   sparse learner). The atoms are kept at unit norm, so the L1 penalty is not undone by scaling.
@@ -32,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .continuation import check_overparam, continuation, extra_atoms
 from .estimator import DictionaryEstimator
 from .features import RBFFeatures
 from .flat import flat_subspace
@@ -109,8 +115,10 @@ class DictionaryFromCoefficients(DictionaryEstimator):
 
 
 def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, positive, l1,
-                         d_step, gradient_steps, max_iter, tol, rng):
-    """One alternating minimization of eq. 5 from one initialization.
+                         d_step, gradient_steps, max_iter, tol, rng, packed):
+    """One alternating minimization of eq. 5 from one initialization, at K = ``n_components``.
+
+    ``packed`` is ``PackedGram(stats)`` for the exact and projected D-steps (else unused).
 
     Returns (D (F, K), A (N, K), loss_history list, n_iter, final L(D, A)).
     """
@@ -122,7 +130,6 @@ def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, posit
     else:
         dictionary = flat_subspace(stats, n_components)
     dictionary = unit_atoms(dictionary)
-    packed = PackedGram(stats) if d_step in ("exact", "projected") else None
     floor = 1e-15 * max(stats.yy.sum(), 1e-300)
     a_step = AStep(stats, dictionary, a_ridge, positive, l1)
     history = [a_step.objective]
@@ -159,7 +166,7 @@ class DictionaryLearner(DictionaryEstimator):
     lam : float, default 1.0
         The policy gain λ of eq. 1.
     init : {"flat", "random"} or array of shape (F, K), default "flat"
-        The starting atoms.
+        The starting atoms (of K + ``overparam`` atoms for a string).
     d_step : {"projected", "exact", "gradient"}, default "projected"
         Levenberg–Marquardt on L(D, A*(D)), exact least squares in D, or eq. 7 steps.
     gradient_steps : int, default 50
@@ -173,11 +180,14 @@ class DictionaryLearner(DictionaryEstimator):
     roughness : float, default 0.0
         Smoothness prior ρ·Σ_i β_iᵀRβ_i, ρ this value times the Grams' mean diagonal.
     max_iter : int, default 500
-        Alternations at most.
+        Alternations at most, per number of atoms.
     tol : float, default 1e-6
-        Stop when an alternation lowers the objective by less than ``tol`` times itself.
+        Stop when an alternation lowers the objective by less than ``tol`` times itself (at K;
+        above K, ``max(tol, continuation.STAGE_TOL)``).
     n_init : int, default 1
         Runs (random atoms after the first); the lowest final objective is kept.
+    overparam : int, default 2
+        p, the extra atoms the continuation starts with (K + p → K); 0 fits K atoms only.
     random_state : None, int or numpy.random.Generator, default None
 
     Attributes
@@ -187,18 +197,19 @@ class DictionaryLearner(DictionaryEstimator):
     coefficients_ : ndarray of shape (N, K)
         The training demonstrations' coefficients A.
     loss_history_ : list of float
-        The kept run's objective (L plus all penalties), after each A-step.
+        The kept run's objective (L plus all penalties) after each A-step, at K atoms.
     loss_ : float
         L(D, A) of eq. 5, no penalty, at the end of the kept run.
     n_iter_ : int
-        Alternations of the kept run.
+        Alternations of the kept run, summed over its numbers of atoms.
     roughness_penalty_ : float
         ρ, the absolute roughness weight (0 without the prior).
     """
 
     def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, init="flat",
                  d_step="projected", gradient_steps=50, ridge=0.0, positive=False, l1=0.0,
-                 roughness=0.0, max_iter=500, tol=1e-6, n_init=1, random_state=None):
+                 roughness=0.0, max_iter=500, tol=1e-6, n_init=1, overparam=2,
+                 random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
@@ -212,6 +223,7 @@ class DictionaryLearner(DictionaryEstimator):
         self.max_iter = max_iter
         self.tol = tol
         self.n_init = n_init
+        self.overparam = overparam
         self.random_state = random_state
 
     def fit(self, demonstrations):
@@ -222,6 +234,7 @@ class DictionaryLearner(DictionaryEstimator):
         gradient_steps = check_positive_int(self.gradient_steps, "gradient_steps")
         max_iter = check_positive_int(self.max_iter, "max_iter")
         n_init = check_positive_int(self.n_init, "n_init")
+        overparam = check_overparam(self.overparam)
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
         roughness = check_nonneg(self.roughness, "roughness")
@@ -246,12 +259,21 @@ class DictionaryLearner(DictionaryEstimator):
         penalty = stats.relative_ridge(roughness)
         penalized = stats.with_roughness(self.features, penalty)
         rng = np.random.default_rng(self.random_state)
+        positive = bool(self.positive)
+        extra = 0
+        if isinstance(init, str) and not (positive or l1):
+            extra = extra_atoms(stats, k, overparam, ridge)
+        packed = PackedGram(penalized) if self.d_step in ("exact", "projected") else None
+
+        def learn(n_atoms, start, stop_tol):
+            return _dictionary_learning(
+                penalized, n_atoms, init=start, a_ridge=ridge, positive=positive, l1=l1,
+                d_step=self.d_step, gradient_steps=gradient_steps, max_iter=max_iter,
+                tol=stop_tol, rng=rng, packed=packed)
 
         def run(index):
-            return _dictionary_learning(
-                penalized, k, init="random" if index else init, a_ridge=ridge,
-                positive=bool(self.positive), l1=l1, d_step=self.d_step,
-                gradient_steps=gradient_steps, max_iter=max_iter, tol=tol, rng=rng)
+            start = "random" if index else init
+            return continuation(learn, k, extra, start, tol) if extra else learn(k, start, tol)
 
         (self.components_, self.coefficients_, self.loss_history_, self.n_iter_,
          self.loss_) = best_of(n_init, run, lambda result: result[2][-1])

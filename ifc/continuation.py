@@ -1,0 +1,75 @@
+"""Continuation in the number of atoms: fit K + p atoms, then drop one atom at a time down to K.
+
+At K atoms, eq. 5 has spurious minima that the projected D-step cannot leave: on the learner
+benchmark's noise-free data (N = 200, K = 6, F = 25) the fit from each of 6 starts stopped at a
+relative loss of 3e-6 to 2e-4, where the floor is ~1e-14. With p extra atoms the span has room
+to cover every β_i = D a_i before it has to be exact, and those fits reach the floor. Each step
+down starts the next fit from the leading directions of the last one's β's
+(``leading_atoms``), which already lie near the K-dimensional span the data need.
+
+``DictionaryLearner`` runs ``continuation`` by default (``overparam=2``): K + 2 → K + 1 → K.
+The fits above K stop at a loose tolerance (``STAGE_TOL``): they need only reach the right
+basin; the last one converges to the learner's own ``tol``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .regression import DemoStats
+
+__all__ = ["STAGE_TOL", "check_overparam", "leading_atoms", "extra_atoms", "continuation"]
+
+STAGE_TOL = 1e-3
+"""Relative decrease per alternation below which a fit above K atoms stops."""
+
+
+def check_overparam(value):
+    """The number of extra atoms of the continuation: an int >= 0 (bool refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"overparam: expected an int >= 0 (extra atoms of the continuation), "
+                         f"got {value!r}")
+    return int(value)
+
+
+def leading_atoms(dictionary, coefficients, k):
+    """The k leading right singular vectors of B = A Dᵀ (N, F), the fitted β_i = D a_i.
+
+    D (F, K'), A (N, K') → (F, k), orthonormal columns: the k-dimensional subspace closest, in
+    the least-squares sense, to the fit's task parameters.
+    """
+    betas = np.asarray(coefficients) @ np.asarray(dictionary).T
+    return np.linalg.svd(betas, full_matrices=False)[2][:k].T.copy()
+
+
+def extra_atoms(stats: DemoStats, k, overparam, ridge):
+    """How many of ``overparam`` extra atoms the demonstrations can carry, for K = ``k``.
+
+    The largest p <= ``overparam`` with K + p <= min(F, N), at least F·(K+p) + N·(K+p)
+    usable samples, and, without ridge, K + p samples in every demonstration.
+    """
+    n, f = len(stats), stats.n_features
+    samples = stats.n_samples.sum()
+    for p in range(overparam, 0, -1):
+        atoms = k + p
+        if (atoms <= min(f, n) and samples >= (f + n) * atoms
+                and (ridge > 0 or stats.n_samples.min() >= atoms)):
+            return p
+    return 0
+
+
+def continuation(learn, k, n_extra, start, tol):
+    """Fit K + ``n_extra`` atoms from ``start``, then K + n_extra − 1, ..., K from the last.
+
+    ``learn(n_atoms, init, tol)`` runs one alternating minimization of eq. 5 and returns
+    (D (F, n_atoms), A (N, n_atoms), objective history, alternations, L(D, A)). The fits above
+    K stop at ``max(tol, STAGE_TOL)``; the last at ``tol``. Returns the last fit's result, its
+    alternations replaced by the total over all fits.
+    """
+    result = learn(k + n_extra, start, max(tol, STAGE_TOL))
+    total = result[3]
+    for atoms in range(k + n_extra - 1, k - 1, -1):
+        init = leading_atoms(result[0], result[1], atoms)
+        result = learn(atoms, init, tol if atoms == k else max(tol, STAGE_TOL))
+        total += result[3]
+    return result[:3] + (total,) + result[4:]
