@@ -7,9 +7,13 @@ to cover every β_i = D a_i before it has to be exact, and those fits reach the 
 down starts the next fit from the leading directions of the last one's β's
 (``leading_atoms``), which already lie near the K-dimensional span the data need.
 
-``DictionaryLearner`` runs ``continuation`` by default (``overparam=2``): K + 2 → K + 1 → K.
-The fits above K stop at a loose tolerance (``STAGE_TOL``): they need only reach the right
-basin; the last one converges to the learner's own ``tol``.
+``DictionaryLearner`` runs ``continuation`` by default (``overparam=4``): K + 4 → ... → K.
+Two extra atoms were not always enough: on sparse mixtures of a random dictionary and on one
+``--quick`` recorded dataset, K + 2 → K stopped at 3e-6 and 5e-9; K + 4 → K reached the floor.
+The fits above K stop at a loose tolerance (``STAGE_TOL``) and see at most ``STAGE_DEMOS``
+demonstrations, evenly spaced (``stage_demos``): they need only reach the right basin, which a
+few thousand demonstrations already fix; the last fit, on all of them, converges to the
+learner's own ``tol``.
 """
 
 from __future__ import annotations
@@ -18,10 +22,14 @@ import numpy as np
 
 from .regression import DemoStats
 
-__all__ = ["STAGE_TOL", "check_overparam", "leading_atoms", "extra_atoms", "continuation"]
+__all__ = ["STAGE_TOL", "STAGE_DEMOS", "check_overparam", "leading_atoms", "extra_atoms",
+           "stage_demos", "continuation"]
 
 STAGE_TOL = 1e-3
 """Relative decrease per alternation below which a fit above K atoms stops."""
+
+STAGE_DEMOS = 2000
+"""Demonstrations the fits above K atoms see at most."""
 
 
 def check_overparam(value):
@@ -58,18 +66,27 @@ def extra_atoms(stats: DemoStats, k, overparam, ridge):
     return 0
 
 
+def stage_demos(stats: DemoStats, limit=STAGE_DEMOS):
+    """The demonstrations the fits above K see: all, or ``limit`` of them evenly spaced."""
+    if len(stats) <= limit:
+        return stats
+    return stats[np.unique(np.linspace(0, len(stats) - 1, limit).round().astype(int))]
+
+
 def continuation(learn, k, n_extra, start, tol):
     """Fit K + ``n_extra`` atoms from ``start``, then K + n_extra − 1, ..., K from the last.
 
-    ``learn(n_atoms, init, tol)`` runs one alternating minimization of eq. 5 and returns
-    (D (F, n_atoms), A (N, n_atoms), objective history, alternations, L(D, A)). The fits above
+    ``learn(n_atoms, init, tol, last)`` runs one alternating minimization of eq. 5 (on all
+    demonstrations if ``last``, else on ``stage_demos``) and returns (D (F, n_atoms),
+    A (n, n_atoms), objective history, alternations, L(D, A)). The fits above
     K stop at ``max(tol, STAGE_TOL)``; the last at ``tol``. Returns the last fit's result, its
     alternations replaced by the total over all fits.
     """
-    result = learn(k + n_extra, start, max(tol, STAGE_TOL))
+    result = learn(k + n_extra, start, max(tol, STAGE_TOL), False)
     total = result[3]
     for atoms in range(k + n_extra - 1, k - 1, -1):
         init = leading_atoms(result[0], result[1], atoms)
-        result = learn(atoms, init, tol if atoms == k else max(tol, STAGE_TOL))
+        last = atoms == k
+        result = learn(atoms, init, tol if last else max(tol, STAGE_TOL), last)
         total += result[3]
     return result[:3] + (total,) + result[4:]

@@ -17,12 +17,13 @@ lowers the objective by less than ``tol`` times itself.
   subspace of the per-demonstration ridge flat estimates (``flat_subspace``). An array: these
   atoms, e.g. an unconstrained fit, to start a constrained one inside its span. With
   ``n_init`` > 1 the later runs start from random atoms; the lowest final objective is kept.
-- Continuation (``overparam`` = p, default 2; ``continuation.py``). A string ``init`` starts
+- Continuation (``overparam`` = p, default 4; ``continuation.py``). A string ``init`` starts
   K + p atoms, then each fit's leading β directions start the next with one atom fewer, down
   to K. At K atoms alone eq. 5 has spurious minima that the D-steps do not leave.
-  It does not apply to an ``init`` array (already K atoms) or with ``positive`` or ``l1``
-  (the SVD that steps down ignores their constraints): those run at K atoms only, as does
-  ``overparam=0`` or data too small for K + 1 atoms (``extra_atoms``).
+  It does not apply to an ``init`` array (already K atoms), with ``positive`` or ``l1`` (the
+  SVD that steps down ignores their constraints), or with the ``"exact"`` and ``"gradient"``
+  D-steps (each fit would crawl to ``max_iter``): those run at K atoms only, as do
+  ``overparam=0`` and data too small for K + 1 atoms (``extra_atoms``).
 - Coefficient penalties. ``ridge``·‖a_i‖² and ``l1``·‖a_i‖₁ apply in every A-step and in
   ``transform``; ``positive`` makes the A-steps non-negative (with ``l1``, the non-negative
   sparse learner). The atoms are kept at unit norm, so the L1 penalty is not undone by scaling.
@@ -37,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .continuation import check_overparam, continuation, extra_atoms
+from .continuation import check_overparam, continuation, extra_atoms, stage_demos
 from .estimator import DictionaryEstimator
 from .features import RBFFeatures
 from .flat import flat_subspace
@@ -186,7 +187,7 @@ class DictionaryLearner(DictionaryEstimator):
         above K, ``max(tol, continuation.STAGE_TOL)``).
     n_init : int, default 1
         Runs (random atoms after the first); the lowest final objective is kept.
-    overparam : int, default 2
+    overparam : int, default 4
         p, the extra atoms the continuation starts with (K + p → K); 0 fits K atoms only.
     random_state : None, int or numpy.random.Generator, default None
 
@@ -208,7 +209,7 @@ class DictionaryLearner(DictionaryEstimator):
 
     def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, init="flat",
                  d_step="projected", gradient_steps=50, ridge=0.0, positive=False, l1=0.0,
-                 roughness=0.0, max_iter=500, tol=1e-6, n_init=1, overparam=2,
+                 roughness=0.0, max_iter=500, tol=1e-6, n_init=1, overparam=4,
                  random_state=None):
         self.features = features
         self.n_components = n_components
@@ -260,16 +261,21 @@ class DictionaryLearner(DictionaryEstimator):
         penalized = stats.with_roughness(self.features, penalty)
         rng = np.random.default_rng(self.random_state)
         positive = bool(self.positive)
-        extra = 0
-        if isinstance(init, str) and not (positive or l1):
-            extra = extra_atoms(stats, k, overparam, ridge)
+        extra, subset = 0, penalized
+        if isinstance(init, str) and self.d_step == "projected" and not (positive or l1):
+            subset = stage_demos(penalized)
+            extra = extra_atoms(subset, k, overparam, ridge)
         packed = PackedGram(penalized) if self.d_step in ("exact", "projected") else None
+        packs = {True: (penalized, packed), False: (subset, packed)}
+        if extra and subset is not penalized:
+            packs[False] = (subset, PackedGram(subset))
 
-        def learn(n_atoms, start, stop_tol):
+        def learn(n_atoms, start, stop_tol, last=True):
+            data, data_packed = packs[last]
             return _dictionary_learning(
-                penalized, n_atoms, init=start, a_ridge=ridge, positive=positive, l1=l1,
+                data, n_atoms, init=start, a_ridge=ridge, positive=positive, l1=l1,
                 d_step=self.d_step, gradient_steps=gradient_steps, max_iter=max_iter,
-                tol=stop_tol, rng=rng, packed=packed)
+                tol=stop_tol, rng=rng, packed=data_packed)
 
         def run(index):
             start = "random" if index else init

@@ -101,6 +101,73 @@ def test_full_learner_recovers_the_span(d_step):
     assert np.all(np.diff(history) <= 1e-9 * history[0])
 
 
+def _sparse_tasks(seed, n=200, k=6):
+    """The paper's setting: each task mixes 2 or 3 of K random atoms, shown from one start."""
+    rng = np.random.default_rng(seed)
+    dictionary = rng.standard_normal((25, k))
+    coefficients = np.zeros((n, k))
+    for i in range(n):
+        used = rng.choice(k, size=rng.integers(2, 4), replace=False)
+        coefficients[i, used] = rng.uniform(0.2, 1.0, len(used))
+    positions, mask = first_order_rollout(FEATURES, coefficients @ dictionary.T,
+                                          rng.uniform(0, 1, (n, 2)), 100, dt=DT, lam=LAM)
+    return dictionary, demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
+
+
+@pytest.mark.parametrize("seed, params", [(2, {}), (0, {"init": "random", "random_state": 0})])
+def test_default_fit_reaches_the_floor_and_the_span_from_a_single_start(seed, params):
+    # Measured: the floor is ~5e-11 relative (the ridge) and 0.3°; the K-atom fit alone
+    # (overparam=0) from the flat start stops at 5e-6 to 1e-5 and 80-90° on these data.
+    dictionary, stats = _sparse_tasks(seed)
+    model = DictionaryLearner(FEATURES, 6, lam=LAM, ridge=1e-9, **params).fit(stats)
+    assert model.components_.shape == (25, 6) and model.coefficients_.shape == (200, 6)
+    assert model.loss_ < 1e-9 * stats.yy.sum()
+    assert np.degrees(principal_angles(dictionary, model.components_)).max() < 1.0
+    history = np.array(model.loss_history_)                 # the fit at K atoms
+    assert np.all(np.diff(history) <= 1e-9 * history[0])
+
+
+@pytest.mark.parametrize("overparam", [-1, 1.5, True, "4", None])
+def test_bad_overparam_is_caught_in_fit(overparam):
+    import re
+    _, _, stats = _tasks(np.random.default_rng(12), 20, 3, starts_per_task=2)
+    with pytest.raises(ValueError, match=r"overparam: expected an int >= 0 .*got "
+                                         + re.escape(repr(overparam))):
+        DictionaryLearner(FEATURES, 3, lam=LAM, overparam=overparam).fit(stats)
+
+
+def test_continuation_does_not_apply_to_init_arrays_positive_l1_or_other_d_steps():
+    rng = np.random.default_rng(15)
+    dictionary, _, stats = _tasks(rng, 60, 3, starts_per_task=2)
+    start = dictionary + 0.1 * rng.standard_normal(dictionary.shape)
+    for params in ({"init": start}, {"positive": True, "ridge": 1e-9}, {"l1": 1e-3},
+                   {"d_step": "exact"}):
+        fits = [DictionaryLearner(FEATURES, 3, lam=LAM, max_iter=30, overparam=p,
+                                  **params).fit(stats) for p in (0, 4)]
+        assert fits[0].components_.tobytes() == fits[1].components_.tobytes()
+        assert fits[0].n_iter_ == fits[1].n_iter_
+
+
+def test_extra_atoms_fit_in_what_the_demonstrations_allow():
+    from ifc.continuation import extra_atoms
+    _, _, stats = _tasks(np.random.default_rng(16), 8, 3, starts_per_task=4)
+    assert extra_atoms(stats, 3, 4, 0.0) == 4
+    assert extra_atoms(stats, 6, 4, 0.0) == 2                 # K + p <= N = 8
+    assert extra_atoms(stats, 8, 4, 0.0) == 0
+    assert extra_atoms(stats, 3, 0, 0.0) == 0
+    short = DemoStats(stats.gram, stats.moment, stats.yy, np.array([5] * 7 + [1000]))
+    assert extra_atoms(short, 3, 4, 0.0) == 2 and extra_atoms(short, 3, 4, 1e-9) == 4
+    model = DictionaryLearner(FEATURES, 8, lam=LAM, ridge=1e-9, max_iter=20).fit(stats)
+    assert model.components_.shape == (25, 8)
+
+
+def test_fits_above_k_see_evenly_spaced_demonstrations():
+    from ifc.continuation import stage_demos
+    _, _, stats = _tasks(np.random.default_rng(17), 8, 3, starts_per_task=2)
+    assert stage_demos(stats) is stats
+    assert np.array_equal(stage_demos(stats, 3).yy, stats.yy[[0, 4, 7]])
+
+
 def test_projected_step_converges_in_few_iterations():
     rng = np.random.default_rng(5)
     _, _, stats = _tasks(rng, 200, 6, starts_per_task=4)
