@@ -9,7 +9,17 @@ over repeats, with its anchor measured in the same run:
 - one alternating iteration at N = 200 and N = 20,000 (targets 1 ms and 50 ms);
 - a full fit to tolerance at N = 200 (target 0.5 s), against the naive way: the full Φ_i kept
   and multiplied every iteration, with D-steps by gradient (eq. 7);
-- iterations and time to reach a loss within 1% of the best of several restarts.
+- iterations and time to reach a loss within 1% of the best of several restarts of the K-atom
+  fit (``overparam=0``, the fit before the continuation);
+- the loss floor (issue 10, item 3): for 10 seeds, the final relative loss L/‖Y‖² of the
+  default procedure (continuation K + 4 → K from the flat start; it draws nothing from its
+  seed), of the continuation from random atoms, and of the old procedure (K atoms alone,
+  ``overparam=0``, with eval/config.py's 4 restarts). A fit reached the floor when within 1%
+  of the lowest loss of any fit in the run, plus ``ROUNDING``: these data's floor, ~6e-15, is
+  the rounding of eq. 5 from sufficient statistics, where 1% means nothing. Target: >= 9 of
+  10 seeds of the default;
+- the default fit's time at N = 200 and N = 20,000 (targets 1 s and 20 s), beside the old
+  K-atom alternating fit (``overparam=0``, one start) in the same run.
 """
 
 from __future__ import annotations
@@ -31,6 +41,8 @@ from eval.primitives import default_dictionary, sample_mixtures
 from .timing import median_time
 
 LAM, DT, T, K = 1.0, 0.02, 100, 6
+ROUNDING = 1e-13
+"""Relative losses this far apart are equal: the issue's floor, 100× the ~1e-15 rounding."""
 
 
 def _data(n, seed=0):
@@ -91,7 +103,7 @@ def fits(n, restarts, repeats, naive_budget):
     runs = []
     for seed in range(restarts):
         start = time.perf_counter()
-        model = fit(init="flat" if seed == 0 else "random", random_state=seed)
+        model = fit(init="flat" if seed == 0 else "random", random_state=seed, overparam=0)
         runs.append({"init": "flat" if seed == 0 else "random", "seed": seed,
                      "seconds": time.perf_counter() - start, "n_iter": model.n_iter_,
                      "loss": model.loss_, "history": model.loss_history_})
@@ -115,13 +127,66 @@ def fits(n, restarts, repeats, naive_budget):
             "naive": naive}
 
 
+def floor_seeds(n, seeds):
+    """Per seed, the relative loss of the default, random-start and old procedures."""
+    features, positions, mask = _data(n)
+    stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
+    yy = float(stats.yy.sum())
+    procedures = {"default": {}, "continuation_random_start": {"init": "random"},
+                  "old_n_init_4": {"overparam": 0, "n_init": 4}}
+    rows = []
+    for seed in range(seeds):
+        row = {"seed": seed}
+        for name, params in procedures.items():
+            start = time.perf_counter()
+            model = DictionaryLearner(features, K, lam=LAM, ridge=1e-9, random_state=seed,
+                                      **params).fit(stats)
+            row[name] = {"relative_loss": model.loss_ / yy, "n_iter": model.n_iter_,
+                         "seconds": time.perf_counter() - start}
+        rows.append(row)
+    best = min(r[name]["relative_loss"] for r in rows for name in procedures)
+    summary = {}
+    for name in procedures:
+        for r in rows:
+            r[name]["reached_floor"] = r[name]["relative_loss"] <= 1.01 * best + ROUNDING
+        summary[name] = {"reached_floor": sum(r[name]["reached_floor"] for r in rows),
+                         "of": seeds,
+                         "median_s": float(np.median([r[name]["seconds"] for r in rows]))}
+    return {"best_relative_loss": best, "summary": summary, "seeds": rows,
+            "target": ">= 9 of 10 seeds of the default reach the floor"}
+
+
+def fit_times(n, repeats):
+    """Median seconds of the default fit and of the old K-atom fit (one start), same data."""
+    features, positions, mask = _data(n)
+    stats = demo_stats(None, features, LAM, positions=positions, mask=mask, dt=DT)
+    yy = float(stats.yy.sum())
+    out = {"n_demos": n, "repeats": repeats}
+    for name, params in (("default", {}), ("old", {"overparam": 0})):
+        models = []
+
+        def fit():
+            models.append(DictionaryLearner(features, K, lam=LAM, ridge=1e-9,
+                                            **params).fit(stats))
+        out[f"{name}_median_s"] = median_time(fit, repeats)
+        out[f"{name}_relative_loss"] = models[-1].loss_ / yy
+        out[f"{name}_n_iter"] = models[-1].n_iter_
+    out["ratio_old_over_default"] = out["old_median_s"] / out["default_median_s"]
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="bench_learners.json")
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--naive-budget", type=float, default=60.0,
                         help="seconds the naive fit may run (default 60)")
+    parser.add_argument("--large-repeats", type=int, default=3,
+                        help="repeats of the N = 20,000 fits (default 3)")
     args = parser.parse_args(argv)
+    floor = floor_seeds(200, 10)
+    time_small = {**fit_times(200, args.repeats), "target_s": 1.0}
+    time_large = {**fit_times(20_000, args.large_repeats), "target_s": 20.0}
     small = iteration_times(200, args.repeats * 5)
     large = iteration_times(20_000, args.repeats)
     fit = fits(200, restarts=6, repeats=args.repeats, naive_budget=args.naive_budget)
@@ -137,6 +202,9 @@ def main(argv=None):
                      "ratio_naive_over_ours": naive["seconds"] / fit["default_fit_median_s"]},
         "restarts_n200": fit["restarts"],
         "exact_als_n200": fit["exact_als"],
+        "floor_n200": floor,
+        "fit_time_n200": time_small,
+        "fit_time_n20000": time_large,
     }
     with open(args.out, "w") as f:
         json.dump(result, f, indent=2)
@@ -150,6 +218,14 @@ def main(argv=None):
              naive["seconds"], fit["default_fit_median_s"])]
     for name, ours, anchor in rows:
         print(f"{name:34} {ours:12.4g} {anchor:14.4g} {ours / anchor:.3g}")
+    for t in (time_small, time_large):
+        print(f"fit N={t['n_demos']}: default {t['default_median_s']:.3g} s "
+              f"(target {t['target_s']:g} s, loss {t['default_relative_loss']:.2e}), old "
+              f"{t['old_median_s']:.3g} s (loss {t['old_relative_loss']:.2e}), "
+              f"old/default {t['ratio_old_over_default']:.3g}")
+    for name, s in floor["summary"].items():
+        print(f"floor N=200 {name}: {s['reached_floor']}/{s['of']} seeds, "
+              f"median {s['median_s']:.3g} s")
     for r in fit["restarts"]:
         print(f"  restart {r['init']:6} seed {r['seed']}: loss {r['loss']:.3e}, "
               f"{r['n_iter']} iterations, {r['seconds']:.3f} s, "
