@@ -14,6 +14,10 @@ The fits above K stop at a loose tolerance (``STAGE_TOL``) and see at most ``STA
 demonstrations, evenly spaced (``stage_demos``): they need only reach the right basin, which a
 few thousand demonstrations already fix; the last fit, on all of them, converges to the
 learner's own ``tol``.
+
+It does not make one start enough everywhere: on 6 of 20 ``--quick`` recorded datasets
+(N = 40, T = 60) one start stopped at 5e-10 to 2.5e-8, where the floor is ~1e-11
+(``benchmarks/bench_fit_floor.py``); ``n_init`` restarts each run the whole continuation.
 """
 
 from __future__ import annotations
