@@ -11,6 +11,8 @@ import numpy as np
 from ifc import RBFFeatures, Trajectory, unexplained
 
 from .files import DatasetError, atomic_write, read_npz
+from .schema import (Array, Value, check_arrays, expect_object, fail, position_range,
+                     read_header)
 
 __all__ = ["SCHEMA_VERSION", "DatasetError", "DemoDataset", "save_dataset", "load_dataset"]
 
@@ -96,27 +98,73 @@ def load_dataset(path) -> DemoDataset:
     """Read and validate a dataset written by ``save_dataset``; DatasetError says what is wrong."""
     path = Path(path)
     contents = read_npz(path, "dataset", "ifc-bench record")
-    if "header" not in contents:
-        raise DatasetError(f"{path}: not an ifc-bench dataset (no 'header' entry)")
+    header = read_header(path, contents, "dataset", SCHEMA_VERSION, "ifc-bench record")
+    expect_object(path, "header", header, ("lam", "dt", "features", "meta"))
+    lam = Value("number", above=0).check(path, "header.lam", header["lam"])
+    dt = Value("number", above=0).check(path, "header.dt", header["dt"])
+    features = _check_features(path, header["features"])
+    meta = _check_meta(path, header["meta"])
+    check_arrays(path, contents, _array_specs(contents, features))
     try:
-        header = json.loads(str(contents["header"]))
-    except json.JSONDecodeError as exc:
-        raise DatasetError(f"{path}: corrupt header ({exc})") from None
-    version = header.get("schema_version") if isinstance(header, dict) else None
-    if version != SCHEMA_VERSION:
-        raise DatasetError(f"{path}: schema version {version!r}, expected {SCHEMA_VERSION}")
-    missing = [name for name in _ARRAYS if name not in contents]
-    missing += [k for k in ("lam", "dt", "features", "meta") if k not in header]
-    if missing:
-        raise DatasetError(f"{path}: missing entries {missing}")
-    try:
-        features = dict(header["features"])
-        features["grid"] = tuple(features["grid"])
-        return DemoDataset(**{name: contents[name] for name in _ARRAYS},
-                           lam=float(header["lam"]), dt=float(header["dt"]),
-                           features=features, meta=dict(header["meta"]))
+        return DemoDataset(**{name: contents[name] for name in _ARRAYS}, lam=float(lam),
+                           dt=float(dt), features=features, meta=meta)
     except (DatasetError, ValueError, TypeError, KeyError) as exc:
         raise DatasetError(f"{path}: {exc}") from None
+
+
+def _check_features(path, features):
+    """The header's RBFFeatures arguments: a grid of two ints, sigma > 0, low < high."""
+    expect_object(path, "header.features", features, ("grid", "sigma", "low", "high"))
+    for name in ("grid", "low", "high"):
+        value = Value("list").check(path, f"header.features.{name}", features[name])
+        if len(value) != 2:
+            raise fail(path, f"header.features.{name}", "two values, one per axis",
+                       f"{len(value)}")
+    for i in range(2):
+        Value("int", 1, 1000).check(path, f"header.features.grid[{i}]", features["grid"][i])
+        low = Value("number").check(path, f"header.features.low[{i}]", features["low"][i])
+        Value("number", above=low).check(path, f"header.features.high[{i}]",
+                                         features["high"][i])
+    Value("number", above=0).check(path, "header.features.sigma", features["sigma"])
+    return {**features, "grid": tuple(features["grid"])}
+
+
+_META = {"env_id": Value("text"), "seed": Value("int", 0), "primitives": Value("list"),
+         "velocity_response": Value("list"), "dictionary": Value("object"),
+         "versions": Value("object")}
+"""The meta entries ifc-bench writes and reads back: each optional, of its kind if present."""
+
+
+def _check_meta(path, meta):
+    Value("object").check(path, "header.meta", meta)
+    for key, rule in _META.items():
+        if key in meta:
+            rule.check(path, f"header.meta.{key}", meta[key])
+    for i, name in enumerate(meta.get("primitives", ())):
+        Value("text").check(path, f"header.meta.primitives[{i}]", name)
+    taps = meta.get("velocity_response")
+    if taps is not None:
+        if not taps:
+            raise fail(path, "header.meta.velocity_response", "at least one tap", "[]")
+        for i, tap in enumerate(taps):
+            Value("number").check(path, f"header.meta.velocity_response[{i}]", tap)
+    return dict(meta)
+
+
+def _array_specs(contents, features):
+    """Each array's Array: shapes follow positions (N, T + 1, 2), the features' F and the
+    dictionary's K; positions lie in the features' box, widened by POSITION_MARGIN."""
+    n_features = int(np.prod(features["grid"]))
+    specs = {"positions": Array("real", (None, None, 2), **position_range(features))}
+    shape = np.shape(contents.get("positions"))
+    n, t1 = shape[:2] if len(shape) == 3 else (None, None)
+    t = None if t1 is None else t1 - 1
+    k = np.shape(contents.get("dictionary"))[1:2] or (None,)
+    specs.update({"commands": Array("real", (n, t, 2)), "limit": Array("bool", (n, t)),
+                  "clipped": Array("bool", (n, t)),
+                  "dictionary": Array("real", (n_features, None)),
+                  "coefficients": Array("real", (n, k[0]))})
+    return specs
 
 
 def _jsonable(value):
