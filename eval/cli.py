@@ -130,7 +130,7 @@ def _run(args):
         save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
-        fitted = load_models(args.models, config)
+        fitted = load_models(args.models, config, dataset)
         progress = Progress(evaluate_messages(config) + 1)
         claim(args.out)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)

@@ -9,13 +9,22 @@ import numpy as np
 
 from .config import Config, config_dict
 from .files import DatasetError, atomic_write, read_npz
+from .schema import Array, Value, check_arrays, expect_object, fail, read_header
 
-__all__ = ["MODELS_SCHEMA_VERSION", "model_key", "save_models", "load_models"]
+__all__ = ["MODELS_SCHEMA_VERSION", "DICTIONARIES", "FIT_INFO", "model_key", "save_models",
+           "load_models"]
 
 MODELS_SCHEMA_VERSION = 1
 
-_DICTIONARIES = ("from_coefficients", "full", "from_coefficients_first_order")
-_FIT_INFO = ("loss", "relative_loss", "n_iter")
+DICTIONARIES = {"from_coefficients": ("F", "K_demo"), "full": ("F", "K"),
+                "from_coefficients_first_order": ("F", "K_demo")}
+"""Each level's arrays, in file order: name → shape, in the features' F, the learners' K
+(``config.n_components``) and the demonstrator's K_demo atoms (the dataset's dictionary).
+A new entry needs only a row here."""
+
+FIT_INFO = {"loss": Value("number", 0), "relative_loss": Value("number", 0),
+            "n_iter": Value("int", 0)}
+"""Each level's fit summary in the header's ``fits``: key → its kind and range."""
 
 
 def model_key(level, name):
@@ -26,32 +35,36 @@ def model_key(level, name):
 def save_models(path, fitted, config: Config):
     """Write the fitted dictionaries (.npz, versioned), atomically."""
     arrays = {model_key(i, name): level[name]
-              for i, level in enumerate(fitted) for name in _DICTIONARIES}
+              for i, level in enumerate(fitted) for name in DICTIONARIES}
     header = {"schema_version": MODELS_SCHEMA_VERSION, "config": config_dict(config),
-              "fits": [{k: level[k] for k in _FIT_INFO} for level in fitted]}
+              "fits": [{k: level[k] for k in FIT_INFO} for level in fitted]}
     atomic_write(path, lambda f: np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
                                      **arrays))
 
 
-def load_models(path, config: Config):
-    """Read fitted dictionaries written by ``save_models`` for the same configuration."""
+def load_models(path, config: Config, dataset):
+    """Read fitted dictionaries written by ``save_models`` for ``config`` and the dataset
+    (a ``DemoDataset``) they were fitted on; a list of one dict per noise level."""
     path = Path(path)
     contents = read_npz(path, "models", "ifc-bench fit")
-    try:
-        header = json.loads(str(contents["header"]))
-    except (KeyError, json.JSONDecodeError) as exc:
-        raise DatasetError(f"{path}: not an ifc-bench models file ({exc!r})") from None
-    if header.get("schema_version") != MODELS_SCHEMA_VERSION:
-        raise DatasetError(f"{path}: schema version {header.get('schema_version')!r}, "
-                           f"expected {MODELS_SCHEMA_VERSION}")
-    if header.get("config") != config_dict(config):
-        raise DatasetError(f"{path}: fitted with another configuration {header.get('config')}; "
-                           f"run 'ifc-bench fit' again with these options")
+    header = read_header(path, contents, "models", MODELS_SCHEMA_VERSION, "ifc-bench fit")
+    expect_object(path, "header", header, ("config", "fits"))
+    if header["config"] != config_dict(config):
+        raise DatasetError(f"{path}: header.config: fitted with another configuration "
+                           f"{header['config']}; run 'ifc-bench fit' again with these options")
+    fits = Value("list").check(path, "header.fits", header["fits"])
+    if len(fits) != len(config.noise_levels):
+        raise fail(path, "header.fits", f"one fit per noise level {config.noise_levels}",
+                   f"{len(fits)} fits")
+    sizes = {"F": dataset.dictionary.shape[0], "K": config.n_components,
+             "K_demo": dataset.dictionary.shape[1]}
     fitted = []
-    for i, fit_info in enumerate(header["fits"]):
-        try:
-            fitted.append({name: contents[model_key(i, name)] for name in _DICTIONARIES}
-                          | fit_info)
-        except KeyError as exc:
-            raise DatasetError(f"{path}: missing entry {exc}") from None
+    for i, fit_info in enumerate(fits):
+        expect_object(path, f"header.fits[{i}]", fit_info, FIT_INFO)
+        for key, rule in FIT_INFO.items():
+            rule.check(path, f"header.fits[{i}].{key}", fit_info[key])
+        specs = {model_key(i, name): Array("real", tuple(sizes[s] for s in shape))
+                 for name, shape in DICTIONARIES.items()}
+        check_arrays(path, contents, specs)
+        fitted.append({name: contents[model_key(i, name)] for name in DICTIONARIES} | fit_info)
     return fitted

@@ -42,4 +42,4 @@ class Reproduction:
 
     def models(self):
         """models.npz, the fitted dictionaries of every noise level."""
-        return load_models(self.path / "models.npz", self.config)
+        return load_models(self.path / "models.npz", self.config, self.dataset)
