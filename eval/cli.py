@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -24,6 +23,7 @@ from .output import OutputError, check_writable, claim, staged_directory
 from .paper import evaluate_messages, fit_messages
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
+from .schema import load_results
 
 __all__ = ["main"]
 
@@ -89,7 +89,7 @@ def _run(args):
         for name in names:
             run_section(name, args.results, quick=args.quick, progress=progress)
             progress(f"{name} → {args.results / SECTIONS[name].figure}")
-        write_report(args.results, json.loads((args.results / "results.json").read_text()))
+        write_report(args.results, load_results(args.results / "results.json")[0])
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return

@@ -14,8 +14,9 @@ from .config import Config, config_dict
 from .dataset import DemoDataset
 from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
-from .paper import PAPER, evaluate, fit_models
+from .paper import PAPER, evaluate, fit_models, samples_header
 from .primitives import sample_mixtures
+from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
 
 __all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
 
@@ -72,6 +73,7 @@ def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, 
     levels, samples = evaluate(dataset, fitted, body, config, progress)
     default = levels[0]
     results = {
+        "schema_version": RESULTS_SCHEMA_VERSION, "ifc_bench_version": ifc_bench_version(),
         "experiment_4_1": default["experiment_4_1"],
         "experiment_4_2": default["experiment_4_2"],
         "levels": levels,
@@ -88,5 +90,5 @@ def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, 
 
 
 def save_samples(path, samples):
-    """Write the per-trajectory errors and example trajectories (.npz), atomically."""
-    atomic_write(path, lambda f: np.savez(f, **samples))
+    """Write the per-trajectory errors and example trajectories (.npz, versioned), atomically."""
+    atomic_write(path, lambda f: np.savez(f, header=samples_header(), **samples))

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import functools
-import json
 from pathlib import Path
 
-from ..config import Config
 from ..dataset import DemoDataset, load_dataset
 from ..files import DatasetError
 from ..models import load_models
+from ..schema import load_results
 
 __all__ = ["Reproduction"]
 
@@ -17,8 +16,8 @@ __all__ = ["Reproduction"]
 class Reproduction:
     """The results folder of an ``ifc-bench reproduce`` run: its results, config and data.
 
-    The dataset and the models are read on first use, each with a ``DatasetError`` that
-    names the file.
+    results.json is checked on opening (``schema.load_results``); the dataset and the models
+    are read on first use. Each bad file is a ``DatasetError`` that names it.
     """
 
     def __init__(self, results_dir):
@@ -27,13 +26,7 @@ class Reproduction:
         if not self.results_path.is_file():
             raise DatasetError(f"{self.results_path}: missing; run 'ifc-bench reproduce --out "
                                f"{self.path}' first")
-        try:
-            self.results = json.loads(self.results_path.read_text())
-            self.config = Config(**{**self.results["config"],
-                                    "noise_levels": tuple(self.results["config"]["noise_levels"])})
-        except (ValueError, KeyError, TypeError) as exc:
-            raise DatasetError(f"{self.results_path}: not an ifc-bench results file ({exc!r}); "
-                               f"run 'ifc-bench reproduce --out {self.path}' again") from None
+        self.results, self.config = load_results(self.results_path)
 
     @functools.cached_property
     def dataset(self) -> DemoDataset:

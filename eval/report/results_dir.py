@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ifc import CostFunction
 
 from ..dataset import load_dataset
-from ..files import DatasetError, read_npz
-from ..paper import error_key, example_key
+from ..files import DatasetError
+from ..models import DICTIONARIES, load_models, model_key
+from ..paper import example_key, load_samples
+from ..schema import load_results
 
 __all__ = ["ResultsDir"]
 
@@ -17,7 +18,7 @@ _RESOLUTION = 80
 
 
 class ResultsDir:
-    """The files of a results directory, each checked on opening."""
+    """The files of a results directory, each checked on opening by its kind's validator."""
 
     REQUIRED = {"demos.npz": "ifc-bench record", "models.npz": "ifc-bench fit",
                 "samples.npz": "ifc-bench evaluate", "results.json": "ifc-bench evaluate"}
@@ -29,20 +30,13 @@ class ResultsDir:
         if missing:
             raise DatasetError(f"{self.path}: missing {', '.join(missing)}; run "
                                f"'ifc-bench reproduce --out {self.path}' to make them all")
+        self.results, self.config = load_results(self.path / "results.json")
         self.dataset = load_dataset(self.path / "demos.npz")
         self.features = self.dataset.make_features()
-        self.samples = read_npz(self.path / "samples.npz", "samples", "ifc-bench evaluate")
-        self.models = read_npz(self.path / "models.npz", "models", "ifc-bench fit")
-        try:
-            self.results = json.loads((self.path / "results.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise DatasetError(f"{self.path / 'results.json'}: unreadable ({exc}); run "
-                               f"'ifc-bench evaluate' again") from None
-        for key in (example_key("beta"), example_key("demonstrator", "same_start"),
-                    error_key(0, "4.2", "flat", "new_start", metric="rel_l2")):
-            if key not in self.samples:
-                raise DatasetError(f"{self.path / 'samples.npz'}: missing {key!r}; run "
-                                   f"'ifc-bench evaluate' again")
+        fitted = load_models(self.path / "models.npz", self.config, self.dataset)
+        self.models = {model_key(i, name): level[name]
+                       for i, level in enumerate(fitted) for name in DICTIONARIES}
+        self.samples = load_samples(self.path / "samples.npz", self.config, self.dataset)
 
     def example(self, *path):
         """The example array ``samples.example_key(*path)``."""
