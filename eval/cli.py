@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -26,6 +25,7 @@ from .output import OutputError, check_writable, claim, staged_directory
 from .paper import evaluate_messages, fit_messages
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
+from .schema import load_results
 
 __all__ = ["main"]
 
@@ -98,7 +98,7 @@ def _run(args):
         for name in names:
             run_section(name, args.results, quick=args.quick, progress=progress)
             progress(f"{name} → {args.results / SECTIONS[name].figure}")
-        write_report(args.results, json.loads((args.results / "results.json").read_text()))
+        write_report(args.results, load_results(args.results / "results.json")[0])
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
@@ -139,7 +139,7 @@ def _run(args):
         save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
-        fitted = load_models(args.models, config)
+        fitted = load_models(args.models, config, dataset)
         progress = Progress(evaluate_messages(config) + 1)
         claim(args.out)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)

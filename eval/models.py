@@ -11,14 +11,28 @@ from ifc import CoefficientPrior
 
 from .config import Config, config_dict
 from .files import DatasetError, atomic_write, read_npz
+from .schema import Array, Value, check_arrays, expect_object, fail, read_header
 
-__all__ = ["MODELS_SCHEMA_VERSION", "model_key", "save_models", "load_models"]
+__all__ = ["MODELS_SCHEMA_VERSION", "DICTIONARIES", "PRIORS", "FIT_INFO", "model_key",
+           "save_models", "load_models"]
 
 MODELS_SCHEMA_VERSION = 2
 
-_DICTIONARIES = ("from_coefficients", "full", "from_coefficients_first_order")
-_FIT_INFO = ("loss", "relative_loss", "n_iter", "hyperparameters", "validation")
-_PRIORS = ("from_coefficients", "full", "oracle")
+DICTIONARIES = {"from_coefficients": ("F", "K_demo"), "full": ("F", "K"),
+                "from_coefficients_first_order": ("F", "K_demo")}
+"""Each level's arrays, in file order: name → shape, in the features' F, the learners' K
+(``config.n_components``) and the demonstrator's K_demo atoms (the dataset's dictionary).
+A new entry needs only a row here."""
+
+PRIORS = {"from_coefficients": "K_demo", "full": "K", "oracle": "K_demo"}
+"""Each level's coefficient priors (``ifc.CoefficientPrior``): method → its atoms' count;
+stored as ``prior_METHOD_mean`` (K,) and ``prior_METHOD_precision`` (K, K), their noise
+variances in the fit summary's ``prior_noise_variance``."""
+
+FIT_INFO = {"loss": Value("number", 0), "relative_loss": Value("number", 0),
+            "n_iter": Value("int", 0), "hyperparameters": Value("object"),
+            "validation": Value("object"), "prior_noise_variance": Value("object")}
+"""Each level's fit summary in the header's ``fits``: key → its kind and range."""
 
 
 def model_key(level, name):
@@ -29,45 +43,59 @@ def model_key(level, name):
 def save_models(path, fitted, config: Config):
     """Write the fitted dictionaries (.npz, versioned), atomically."""
     arrays = {model_key(i, name): level[name]
-              for i, level in enumerate(fitted) for name in _DICTIONARIES}
+              for i, level in enumerate(fitted) for name in DICTIONARIES}
     for i, level in enumerate(fitted):
-        for name in _PRIORS:
+        for name in PRIORS:
             prior = level["priors"][name]
             arrays[model_key(i, f"prior_{name}_mean")] = prior.mean
             arrays[model_key(i, f"prior_{name}_precision")] = prior.precision
+    summaries = [{**{k: level[k] for k in FIT_INFO if k != "prior_noise_variance"},
+                  "prior_noise_variance": {name: level["priors"][name].noise_variance
+                                           for name in PRIORS}}
+                 for level in fitted]
     header = {"schema_version": MODELS_SCHEMA_VERSION, "config": config_dict(config),
-              "fits": [{**{k: level[k] for k in _FIT_INFO},
-                        "prior_noise_variance": {name: level["priors"][name].noise_variance
-                                                 for name in _PRIORS}}
-                       for level in fitted]}
+              "fits": summaries}
     atomic_write(path, lambda f: np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
                                      **arrays))
 
 
-def load_models(path, config: Config):
-    """Read fitted dictionaries written by ``save_models`` for the same configuration."""
+def load_models(path, config: Config, dataset):
+    """Read fitted dictionaries written by ``save_models`` for ``config`` and the dataset
+    (a ``DemoDataset``) they were fitted on; a list of one dict per noise level."""
     path = Path(path)
     contents = read_npz(path, "models", "ifc-bench fit")
-    try:
-        header = json.loads(str(contents["header"]))
-    except (KeyError, json.JSONDecodeError) as exc:
-        raise DatasetError(f"{path}: not an ifc-bench models file ({exc!r})") from None
-    if header.get("schema_version") != MODELS_SCHEMA_VERSION:
-        raise DatasetError(f"{path}: schema version {header.get('schema_version')!r}, "
-                           f"expected {MODELS_SCHEMA_VERSION}")
-    if header.get("config") != config_dict(config):
-        raise DatasetError(f"{path}: fitted with another configuration {header.get('config')}; "
-                           f"run 'ifc-bench fit' again with these options")
+    header = read_header(path, contents, "models", MODELS_SCHEMA_VERSION, "ifc-bench fit")
+    expect_object(path, "header", header, ("config", "fits"))
+    if header["config"] != config_dict(config):
+        raise DatasetError(f"{path}: header.config: fitted with another configuration "
+                           f"{header['config']}; run 'ifc-bench fit' again with these options")
+    fits = Value("list").check(path, "header.fits", header["fits"])
+    if len(fits) != len(config.noise_levels):
+        raise fail(path, "header.fits", f"one fit per noise level {config.noise_levels}",
+                   f"{len(fits)} fits")
+    sizes = {"F": dataset.dictionary.shape[0], "K": config.n_components,
+             "K_demo": dataset.dictionary.shape[1]}
     fitted = []
-    for i, fit_info in enumerate(header["fits"]):
-        try:
-            noise_variance = fit_info.pop("prior_noise_variance")
-            priors = {name: CoefficientPrior(contents[model_key(i, f"prior_{name}_mean")],
-                                             contents[model_key(i, f"prior_{name}_precision")],
-                                             float(noise_variance[name]))
-                      for name in _PRIORS}
-            fitted.append({name: contents[model_key(i, name)] for name in _DICTIONARIES}
-                          | fit_info | {"priors": priors})
-        except KeyError as exc:
-            raise DatasetError(f"{path}: missing entry {exc}") from None
+    for i, fit_info in enumerate(fits):
+        expect_object(path, f"header.fits[{i}]", fit_info, FIT_INFO)
+        for key, rule in FIT_INFO.items():
+            rule.check(path, f"header.fits[{i}].{key}", fit_info[key])
+        noise_variance = expect_object(path, f"header.fits[{i}].prior_noise_variance",
+                                       fit_info["prior_noise_variance"], PRIORS)
+        specs = {model_key(i, name): Array("real", tuple(sizes[s] for s in shape))
+                 for name, shape in DICTIONARIES.items()}
+        for name, atoms in PRIORS.items():
+            specs[model_key(i, f"prior_{name}_mean")] = Array("real", (sizes[atoms],))
+            specs[model_key(i, f"prior_{name}_precision")] = Array(
+                "real", (sizes[atoms], sizes[atoms]))
+        check_arrays(path, contents, specs)
+        priors = {name: CoefficientPrior(
+            contents[model_key(i, f"prior_{name}_mean")],
+            contents[model_key(i, f"prior_{name}_precision")],
+            float(Value("number", 0).check(path, f"header.fits[{i}].prior_noise_variance."
+                                           f"{name}", noise_variance[name])))
+            for name in PRIORS}
+        summary = {k: v for k, v in fit_info.items() if k != "prior_noise_variance"}
+        fitted.append({name: contents[model_key(i, name)] for name in DICTIONARIES}
+                      | summary | {"priors": priors})
     return fitted
