@@ -110,8 +110,8 @@ MODELS = {
                             "level0_full"),
     "missing level": (lambda c: _drop(c, "level2_from_coefficients_first_order"),
                       "level2_from_coefficients_first_order"),
-    "schema version 2": (lambda c: _header(c, lambda h: h.update(schema_version=2)),
-                         "header.schema_version"),
+    "another schema version": (lambda c: _header(c, lambda h: h.update(schema_version=99)),
+                               "header.schema_version"),
 }
 
 SAMPLES = {
@@ -278,7 +278,9 @@ def _mutate_array(data, array):
         array.reshape(-1)[data.draw(st.integers(0, array.size - 1))] = data.draw(_VALUES)
     elif how == "dtype":
         kind = data.draw(st.sampled_from([np.int64, np.complex128, np.bool_, np.float32, "U3"]))
-        array = array.astype(kind)
+        # Text (a header) has no numeric value: a number of its shape stands in for it.
+        array = (np.zeros(array.shape, kind) if array.dtype.kind == "U" and kind != "U3"
+                 else array.astype(kind))
     elif how == "ravel":
         array = array.ravel()
     elif how == "cut" and array.ndim:
