@@ -132,12 +132,9 @@ def build_parser(version="unknown"):
                    help="the folder for results.json, samples.npz and the reports "
                         "(default ./results)")
     _config_options(p)
-    for name, help_text in (("robustness", "4.2's error against noise, N and T, over seeds"),
-                            ("identifiability", "constrained learners' atoms against the truth"),
-                            ("model-selection", "held-out loss against K"),
-                            ("online", "partial_fit on a stream against the batch learner"),
-                            ("incremental", "learn a withheld primitive beside the known ones"),
-                            ("regressions", "ridge, Huber and lasso for eqs. 3 and 6"),
+    # One subcommand per registered section (its title is the help line), then all of them.
+    for name, help_text in (*((command, SECTIONS[section].title)
+                              for command, section in SECTION_COMMANDS.items()),
                             ("beyond", "all the experiments beyond the paper")):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--results", type=Path, default=Path("results"),
