@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy import stats as scipy_stats
 
-__all__ = ["summarize", "paired_ratio"]
+__all__ = ["summarize", "paired_ratio", "t_interval"]
 
 
 def summarize(errors, prefix, seed=0, n_boot=2000):
@@ -53,3 +54,15 @@ def paired_ratio(numerator, denominator, seed=0, n_boot=2000):
     return {"ratio": float(ratio), "ci95": [float(np.percentile(ratios, 2.5)),
                                             float(np.percentile(ratios, 97.5))],
             "n": int(numerator.size)}
+
+
+def t_interval(values):
+    """Mean and 95% t-interval of a few per-seed values: (mean, low, high); one value gives
+    a zero-width interval."""
+    values = np.asarray(values, dtype=float)
+    mean = float(values.mean())
+    if len(values) < 2:
+        return mean, mean, mean
+    half = float(scipy_stats.t.ppf(0.975, len(values) - 1) * values.std(ddof=1)
+                 / np.sqrt(len(values)))
+    return mean, mean - half, mean + half

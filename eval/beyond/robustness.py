@@ -11,7 +11,6 @@ import dataclasses
 import functools
 
 import numpy as np
-from scipy import stats as scipy_stats
 
 from ..body import Body
 from ..config import Config
@@ -19,6 +18,7 @@ from ..dictionary_file import from_dataset
 from ..paper import METHODS, evaluate, fit_models
 from ..pipeline import record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
+from ..stats import t_interval
 
 __all__ = ["FIGURE", "TITLE", "AXES", "QUICK_AXES", "n_points", "run_robustness", "run",
            "plot_robustness", "summary"]
@@ -47,16 +47,6 @@ def _point(base: Config, body_factory, record, seed, noise, n_train, n_steps):
     return {m: levels[0]["experiment_4_2"][m]["new_start"]["rel_l2_mean"] for m in METHODS}
 
 
-def _band(values):
-    values = np.asarray(values, dtype=float)
-    mean = float(values.mean())
-    if len(values) < 2:
-        return mean, mean, mean
-    half = float(scipy_stats.t.ppf(0.975, len(values) - 1) * values.std(ddof=1)
-                 / np.sqrt(len(values)))
-    return mean, mean - half, mean + half
-
-
 def run_robustness(base: Config, record, body_factory, seeds=(0, 1, 2), axes=AXES,
                    base_point=BASE, progress=None):
     """Mean and 95% band over seeds of each method's new-start rel L2, along each axis.
@@ -74,7 +64,7 @@ def run_robustness(base: Config, record, body_factory, seeds=(0, 1, 2), axes=AXE
                            point["n_steps"]) for seed in seeds]
             row = {"value": value}
             for method in METHODS:
-                mean, lo, hi = _band([r[method] for r in runs])
+                mean, lo, hi = t_interval([r[method] for r in runs])
                 row[method] = {"mean": mean, "ci95": [lo, hi],
                                "per_seed": [r[method] for r in runs]}
             curve.append(row)

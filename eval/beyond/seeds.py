@@ -12,14 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-from scipy import stats as scipy_stats
-
 from ..body import Body
 from ..dictionary_file import from_dataset
 from ..paper import METHODS, STAND_STILL, evaluate, fit_models
 from ..pipeline import record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
+from ..stats import t_interval
 
 __all__ = ["FIGURE", "TITLE", "N_SEEDS", "TARGETS", "run_seeds", "run", "plot_seeds",
            "summary"]
@@ -42,14 +40,9 @@ TARGETS = {
 
 
 def _band(values):
-    """Mean and 95% t-interval of per-seed values."""
-    values = np.asarray(values, dtype=float)
-    mean = float(values.mean())
-    if len(values) < 2:
-        return {"mean": mean, "ci95": [mean, mean]}
-    half = float(scipy_stats.t.ppf(0.975, len(values) - 1) * values.std(ddof=1)
-                 / np.sqrt(len(values)))
-    return {"mean": mean, "ci95": [mean - half, mean + half]}
+    """Mean and 95% t-interval of per-seed values, as results.json keeps them."""
+    mean, low, high = t_interval(values)
+    return {"mean": mean, "ci95": [low, high]}
 
 
 def _per_seed(levels):
