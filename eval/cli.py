@@ -29,6 +29,7 @@ from .schema import load_results
 
 __all__ = ["main"]
 
+
 def _config(args, n_atoms=Config.n_components) -> Config:
     """The Config the options give; K defaults to the demonstrator's ``n_atoms``."""
     values = dict(QUICK) if args.quick else {}
@@ -38,13 +39,15 @@ def _config(args, n_atoms=Config.n_components) -> Config:
         if getattr(args, option) is not None:
             values[field] = getattr(args, option)
     config = Config(seed=args.seed, **values)
-    if config.n_components > config.n_train:
+    # K demonstrations to fit, and at least one held out to choose the hyperparameters.
+    if config.n_components >= config.n_train:
         if args.n_components is None:   # K is the dictionary's
-            raise UsageError(f"--dictionary: {config.n_components} atoms, more than the N = "
-                             f"{config.n_train} training demonstrations; expected K <= N "
+            raise UsageError(f"--dictionary: {config.n_components} atoms, not fewer than the "
+                             f"N = {config.n_train} training demonstrations; expected K < N "
                              f"(or pass --n-components)")
-        raise UsageError(f"--n-components: expected K <= N = {config.n_train} "
-                         f"training demonstrations, got {config.n_components}")
+        raise UsageError(f"--n-components: expected K < N = {config.n_train} training "
+                         f"demonstrations (K to fit, one at least held out for validation), "
+                         f"got {config.n_components}")
     return config
 
 

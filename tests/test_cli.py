@@ -26,7 +26,8 @@ from eval.paper import METHODS
     (["reproduce", "--noise", "-0.1"], "--noise: expected levels in [0, 0.1]"),
     (["reproduce", "--noise", "nan"], "--noise: expected levels in [0, 0.1]"),
     (["reproduce", "--noise", "a,b"], "--noise: expected comma-separated numbers"),
-    (["reproduce", "--n-train", "3", "--n-components", "6"], "expected K <= N = 3"),
+    (["reproduce", "--n-train", "3", "--n-components", "6"], "expected K < N = 3"),
+    (["reproduce", "--n-train", "6", "--n-components", "6"], "expected K < N = 6"),
 ])
 def test_user_errors_are_one_line_and_exit_2(args, needle, capsys):
     assert cli.main(args) == 2

@@ -142,7 +142,7 @@ def test_record_checks_the_dictionary_too(tmp_path, capsys):
     assert _main("record", "--n-train", 3, "--dictionary", tmp_path / "five.npy",
                  "--out", tmp_path / "demos.npz") == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--dictionary: 5 atoms, more than the N = 3" in err
+    assert err.count("\n") == 1 and "--dictionary: 5 atoms, not fewer than the N = 3" in err
     assert not (tmp_path / "demos.npz").exists()
 
 

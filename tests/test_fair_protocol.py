@@ -38,6 +38,10 @@ def test_the_split_is_disjoint_complete_seeded_and_blind_to_the_order():
     _, val_permuted = validation_split(starts[order], 0.25, seed=3)
     assert sorted(order[val_permuted]) == sorted(val)
     assert len(validation_split(starts[:3], 0.01, seed=0)[1]) == 1     # never an empty split
+    # K demonstrations stay to fit; with no one left to hold out, a clear error.
+    assert len(validation_split(starts[:8], 0.5, seed=0, min_fit=6)[0]) == 6
+    with pytest.raises(ValueError, match="expected more than 6"):
+        validation_split(starts[:6], 0.25, seed=0, min_fit=6)
 
 
 def test_every_method_has_a_grid_and_full_searches_the_product():

@@ -93,7 +93,8 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
     say = progress or (lambda message: None)
     features = train.make_features()
     response = response_of(train)
-    split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed)
+    split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
+                             min_fit=config.n_components)
     fitted = []
     for level_index, noise in enumerate(config.noise_levels):
         positions = observed_train(train, noise, level_index, config.seed)

@@ -38,17 +38,20 @@ GRIDS = {
 """Each method's candidate values, per hyperparameter (their product is searched)."""
 
 
-def validation_split(starts, fraction, seed):
+def validation_split(starts, fraction, seed, min_fit=1):
     """Indices (fit, validation) of the training demonstrations; stream ``VALIDATION``.
 
     ``starts`` (N, S): each demonstration's first position. The split is drawn over the
     demonstrations sorted by their starts, so it holds out the same demonstrations whatever
     their order in the dataset. The validation part has round(fraction·N) of them, at least
-    one and at most N − 1; both parts are sorted.
+    one, and leaves at least ``min_fit`` (the learners' K) to fit; both parts are sorted.
     """
     starts = np.asarray(starts, dtype=float)
     n = len(starts)
-    n_val = min(max(round(fraction * n), 1), n - 1)
+    if n - min_fit < 1:
+        raise ValueError(f"demonstrations: expected more than {min_fit} (K to fit and at least "
+                         f"one held out to choose the hyperparameters), got {n}")
+    n_val = min(max(round(fraction * n), 1), n - min_fit)
     by_content = np.lexsort(starts.T[::-1])
     order = by_content[streams.generator(seed, streams.VALIDATION).permutation(n)]
     return np.sort(order[n_val:]), np.sort(order[:n_val])
