@@ -23,22 +23,15 @@ import numpy as np
 from .linalg import solve_psd
 from .prior import CoefficientPrior
 from .regression import DemoStats
-from .steps import PackedGram
+from .steps import PackedGram, reduced_grams
 from .validation import check_coefficients, check_dictionary, check_nonneg, check_positive_int
 
 __all__ = ["em_dictionary"]
 
 
-def _dgd(stats: DemoStats, dictionary):
-    """DᵀG_iD for every demonstration, (N, K, K)."""
-    n, f = stats.gram.shape[:2]
-    g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, dictionary.shape[1])
-    return np.swapaxes(g_d, 1, 2) @ dictionary
-
-
 def _posterior(stats: DemoStats, dictionary, prior: CoefficientPrior):
     """Posterior means (N, K) and second moments (N, K, K) of every a_i."""
-    m = _dgd(stats, dictionary)
+    m = reduced_grams(stats, dictionary)[1]
     variance = max(prior.noise_variance, 1e-300)
     precision = m / variance + prior.precision
     cov = np.linalg.inv(precision)
@@ -96,14 +89,12 @@ def em_dictionary(stats: DemoStats, dictionary, coefficients, *, penalized=None,
         new = new / norms
         mean, second = mean * norms, second * np.outer(norms, norms)   # a in the new scale
         mu = mean.mean(axis=0)
-        cov = second.mean(axis=0) - np.outer(mu, mu)
-        floor = max(np.trace(cov) / k, 1e-12) * max(shrinkage, 1e-12)
-        precision = np.linalg.inv(cov + floor * np.eye(k))
         # E‖Y − ΦDa‖² = yy − 2 hᵀD m + tr(DᵀGD S), on the unpenalized data.
         expected = (stats.yy.sum() - 2 * np.vdot(stats.moment @ new, mean)
-                    + np.einsum("nkl,nlk->", _dgd(stats, new), second))
-        prior = CoefficientPrior(mu, (precision + precision.T) / 2,
-                                 max(float(expected), 0.0) / n_samples)
+                    + np.einsum("nkl,nlk->", reduced_grams(stats, new)[1], second))
+        prior = CoefficientPrior.from_moments(mu, second.mean(axis=0) - np.outer(mu, mu),
+                                              max(float(expected), 0.0) / n_samples,
+                                              shrinkage)
         moved = np.linalg.norm(new - dictionary)
         dictionary = new
         if moved < tol:

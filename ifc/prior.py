@@ -23,7 +23,7 @@ import numpy as np
 from .linalg import batched_solve
 from .regression import DemoStats
 from .regularizers import nonneg_qp
-from .steps import dictionary_loss
+from .steps import dictionary_loss, reduced_grams
 from .validation import check_coefficients, check_dictionary, check_nonneg
 
 __all__ = ["CoefficientPrior", "infer_with_prior"]
@@ -53,14 +53,20 @@ class CoefficientPrior:
             raise ValueError(f"coefficients: expected {dictionary.shape[1]} columns (the "
                              f"dictionary's atoms), got {coefficients.shape[1]}")
         shrinkage = check_nonneg(shrinkage, "shrinkage")
-        k = dictionary.shape[1]
         centred = coefficients - coefficients.mean(axis=0)
         cov = centred.T @ centred / max(len(coefficients) - 1, 1)
+        loss = max(dictionary_loss(stats, dictionary, coefficients), 0.0)
+        return cls.from_moments(coefficients.mean(axis=0), cov,
+                                loss / max(int(stats.n_samples.sum()), 1), shrinkage)
+
+    @classmethod
+    def from_moments(cls, mean, cov, noise_variance, shrinkage=1e-3):
+        """The prior N(mean (K,), cov (K, K)), Σ's diagonal floored at ``shrinkage`` times
+        its mean variance (``fit``), with σ² = ``noise_variance``."""
+        k = len(mean)
         floor = max(np.trace(cov) / k, 1e-12) * max(shrinkage, 1e-12)
         precision = np.linalg.inv(cov + floor * np.eye(k))
-        loss = max(dictionary_loss(stats, dictionary, coefficients), 0.0)
-        return cls(coefficients.mean(axis=0), (precision + precision.T) / 2,
-                   loss / max(int(stats.n_samples.sum()), 1))
+        return cls(mean, (precision + precision.T) / 2, noise_variance)
 
 
 def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scale=1.0,
@@ -78,9 +84,7 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     if prior.mean.shape != (k,):
         raise ValueError(f"prior: expected {k} coefficients (the dictionary's atoms), got "
                          f"mean of shape {prior.mean.shape}")
-    n, f = stats.gram.shape[:2]
-    g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)
-    system = np.swapaxes(g_d, 1, 2) @ dictionary                        # Dᵀ G_i D
+    system = reduced_grams(stats, dictionary)[1]                          # Dᵀ G_i D
     weight = scale * prior.noise_variance * prior.precision              # (K, K)
     b = stats.moment @ dictionary + weight @ prior.mean
     system = system + weight + ridge * np.eye(k)

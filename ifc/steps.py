@@ -26,7 +26,7 @@ from .regression import DemoStats
 from .regularizers import lasso_qp, nonneg_qp
 from .validation import check_dictionary, check_nonneg
 
-__all__ = ["dictionary_loss", "AStep", "a_step", "infer_coefficients", "PackedGram",
+__all__ = ["dictionary_loss", "reduced_grams", "AStep", "a_step", "infer_coefficients", "PackedGram",
            "d_step_exact", "gradient_d", "lipschitz_d", "d_step_gradient", "projected_system",
            "lm_step", "unit_atoms"]
 
@@ -38,6 +38,15 @@ def dictionary_loss(stats: DemoStats, dictionary, coefficients):
     return float(stats.yy.sum() - 2 * np.vdot(stats.moment, betas) + np.vdot(betas, g_beta))
 
 
+def reduced_grams(stats: DemoStats, dictionary):
+    """G_i D (N, F, K) and Dᵀ G_i D (N, K, K) for every demonstration: eq. 6's regressor
+    Φ_i D, seen through the sufficient statistics."""
+    n, f = stats.gram.shape[:2]
+    k = dictionary.shape[1]
+    g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)
+    return g_d, (np.swapaxes(g_d, 1, 2).reshape(n * k, f) @ dictionary).reshape(n, k, k)
+
+
 class AStep:
     """The A-step, eq. 6, for every demonstration at a dictionary D (F, K), with by-products.
 
@@ -47,11 +56,9 @@ class AStep:
     """
 
     def __init__(self, stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0):
-        n, f = stats.gram.shape[:2]
         k = dictionary.shape[1]
         # The normal equations of eq. 4's regressor Φ_i D: (Φ_iD)ᵀ(Φ_iD) and (Φ_iD)ᵀY_i.
-        self.g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)   # G_i D
-        m = (np.swapaxes(self.g_d, 1, 2).reshape(n * k, f) @ dictionary).reshape(n, k, k)
+        self.g_d, m = reduced_grams(stats, dictionary)
         b = stats.moment @ dictionary                                             # Dᵀ h_i
         self.system = m + ridge * np.eye(k) if ridge else m
         if positive:
