@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .beyond import SECTIONS
 from .config import QUICK
+from .schema import CONFIG_FIELDS, NOISE_LEVEL
 
 __all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
 
@@ -54,33 +55,40 @@ def _int_in(name, low, high=None):
     return parse
 
 
+def _field_int(name, field):
+    """The parser of option ``name``: an int in Config ``field``'s range (``schema``)."""
+    return _int_in(name, CONFIG_FIELDS[field].low, CONFIG_FIELDS[field].high)
+
+
 def _noise_levels(text):
     try:
         levels = tuple(float(part) for part in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"--noise: expected comma-separated numbers, got {text!r}") from None
-    bad = [v for v in levels if not (math.isfinite(v) and 0 <= v <= 0.1)]
+    low, high = NOISE_LEVEL.low, NOISE_LEVEL.high
+    bad = [v for v in levels if not (math.isfinite(v) and low <= v <= high)]
     if bad or not levels:
         raise argparse.ArgumentTypeError(
-            f"--noise: expected levels in [0, 0.1] (state units), got {text!r}")
+            f"--noise: expected levels in [{low}, {high}] (state units), got {text!r}")
     return levels
 
 
 def _config_options(parser):
-    parser.add_argument("--seed", type=_int_in("--seed", 0), default=0,
+    parser.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                         help="random seed (default 0); the same seed gives the same numbers")
     parser.add_argument("--quick", action="store_true",
                         help=f"a reduced run for tests and smoke checks ({QUICK['n_train']} "
                              f"demonstrations of {QUICK['n_steps']} steps, {QUICK['n_test']} "
                              f"tasks)")
-    parser.add_argument("--n-train", type=_int_in("--n-train", 1, 100_000), metavar="N",
+    parser.add_argument("--n-train", type=_field_int("--n-train", "n_train"), metavar="N",
                         help="training demonstrations (default 200)")
-    parser.add_argument("--n-test", type=_int_in("--n-test", 1, 100_000), metavar="M",
+    parser.add_argument("--n-test", type=_field_int("--n-test", "n_test"), metavar="M",
                         help="evaluation tasks (default 100)")
-    parser.add_argument("--n-steps", type=_int_in("--n-steps", 2, 100_000), metavar="T",
+    parser.add_argument("--n-steps", type=_field_int("--n-steps", "n_steps"), metavar="T",
                         help="control steps per trajectory (default 100)")
-    parser.add_argument("--n-components", type=_int_in("--n-components", 1, 25), metavar="K",
+    parser.add_argument("--n-components", type=_field_int("--n-components", "n_components"),
+                        metavar="K",
                         help="primitives the learners look for (default: the "
                              "demonstrator's K, 6 for the default dictionary)")
     parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",

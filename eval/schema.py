@@ -21,7 +21,7 @@ from .files import DatasetError
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "POSITION_MARGIN", "position_range", "ifc_bench_version",
            "fail", "Array", "Value", "check_arrays", "parse_json", "read_header", "expect_object",
-           "check_config", "load_results"]
+           "CONFIG_FIELDS", "NOISE_LEVEL", "check_config", "load_results"]
 
 RESULTS_SCHEMA_VERSION = 1
 
@@ -203,15 +203,17 @@ def expect_object(path, field, value, keys):
     return value
 
 
-_CONFIG = {"n_train": Value("int", 1, 100_000), "n_test": Value("int", 1, 100_000),
+CONFIG_FIELDS = {"n_train": Value("int", 1, 100_000), "n_test": Value("int", 1, 100_000),
            "n_steps": Value("int", 2, 100_000), "n_new_starts": Value("int", 1),
            "n_components": Value("int", 1, 25), "lam": Value("number", above=0),
            "coef_ridge": Value("number", 0),
            "validation_fraction": Value("number", 0.01, 0.99),
            "n_init": Value("int", 1), "seed": Value("int", 0)}
-"""Config's fields but noise_levels, with the ranges the command line's options accept."""
+"""Config's fields but noise_levels, with their ranges; the command line's options parse to
+the same ranges (``options``)."""
 
-_NOISE = Value("number", 0, 0.1)
+NOISE_LEVEL = Value("number", 0, 0.1)
+"""One observation-noise level, in state units."""
 
 
 def check_config(path, field, value) -> Config:
@@ -221,13 +223,13 @@ def check_config(path, field, value) -> Config:
     unknown = sorted(set(value) - set(names))
     if unknown:
         raise fail(path, field, f"only Config's keys {names}", f"also {unknown}")
-    for name, rule in _CONFIG.items():
+    for name, rule in CONFIG_FIELDS.items():
         rule.check(path, f"{field}.{name}", value[name])
     levels = Value("list").check(path, f"{field}.noise_levels", value["noise_levels"])
     if not levels:
         raise fail(path, f"{field}.noise_levels", "at least one noise level", "[]")
     for i, noise in enumerate(levels):
-        _NOISE.check(path, f"{field}.noise_levels[{i}]", noise)
+        NOISE_LEVEL.check(path, f"{field}.noise_levels[{i}]", noise)
     if value["n_components"] > value["n_train"]:
         raise fail(path, f"{field}.n_components", f"K <= n_train = {value['n_train']}",
                    f"{value['n_components']}")
