@@ -28,20 +28,20 @@ import statistics
 import sys
 import time
 
-import envs  # noqa: F401 - chooses MUJOCO_GL before mujoco is imported
+from ifc_bench import envs  # noqa: F401 - chooses MUJOCO_GL before mujoco is imported
 import mujoco
 import numpy as np
 
-from assets import asset_path
-from envs.batch import batch_rollout
-from envs.gl import gl_status
-from envs.model import build_multi_model
-from envs.policy import DemonstratorPolicy
-from envs.rollout import rollout
-from envs.slider import SliderEnv
-from ifc import RBFFeatures, mix
+from ifc_bench.assets import asset_path
+from ifc_bench.envs.batch import batch_rollout
+from ifc_bench.envs.gl import gl_status
+from ifc_bench.envs.model import build_multi_model
+from ifc_bench.envs.policy import DemonstratorPolicy
+from ifc_bench.envs.rollout import rollout
+from ifc_bench.envs.slider import SliderEnv
+from ifc_bench.ifc import RBFFeatures, mix
 
-from eval.primitives import default_dictionary, sample_mixtures
+from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 
 from .timing import median_time
 

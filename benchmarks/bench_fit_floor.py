@@ -29,11 +29,11 @@ import time
 
 import numpy as np
 
-from ifc import DictionaryLearner
+from ifc_bench.ifc import DictionaryLearner
 
-from eval.config import QUICK, Config
-from eval.observation import response_of, train_stats
-from eval.pipeline import record
+from ifc_bench.eval.config import QUICK, Config
+from ifc_bench.eval.observation import response_of, train_stats
+from ifc_bench.eval.pipeline import record
 
 REFERENCE_STARTS = 4
 

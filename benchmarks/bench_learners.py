@@ -32,11 +32,11 @@ import time
 
 import numpy as np
 
-from ifc import RBFFeatures, demo_stats, first_order_rollout, mix
-from ifc.dictionary import DictionaryLearner
-from ifc.steps import AStep, PackedGram, a_step, d_step_exact, lm_step
+from ifc_bench.ifc import RBFFeatures, demo_stats, first_order_rollout, mix
+from ifc_bench.ifc.dictionary import DictionaryLearner
+from ifc_bench.ifc.steps import AStep, PackedGram, a_step, d_step_exact, lm_step
 
-from eval.primitives import default_dictionary, sample_mixtures
+from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 
 from .timing import median_time
 

@@ -19,14 +19,14 @@ import tempfile
 import time
 from pathlib import Path
 
-import envs  # noqa: F401 - first: it sets MUJOCO_GL before anything imports MuJoCo
-from eval import pipeline
-from eval.cli import main as cli_main
-from eval.config import Config
-from eval.dataset import save_dataset
-from eval.files import write_json_atomic
-from eval.models import save_models
-from eval.report import make_figures, make_videos
+from ifc_bench import envs  # noqa: F401 - first: it sets MUJOCO_GL before anything imports MuJoCo
+from ifc_bench.eval import pipeline
+from ifc_bench.eval.cli import main as cli_main
+from ifc_bench.eval.config import Config
+from ifc_bench.eval.dataset import save_dataset
+from ifc_bench.eval.files import write_json_atomic
+from ifc_bench.eval.models import save_models
+from ifc_bench.eval.report import make_figures, make_videos
 
 
 def _stages(out: Path, config):

@@ -1,7 +1,7 @@
-"""MuJoCo bodies for the ifc benchmark as gymnasium envs; ``import envs`` registers ifc/Slider-v0.
+"""MuJoCo bodies for the ifc benchmark as gymnasium envs; importing it registers ifc/Slider-v0.
 
 Gymnasium 1.4 loads no plugin entry points, so import this package before
-``gymnasium.make("ifc/Slider-v0")``, or use the id ``"envs:ifc/Slider-v0"``.
+``gymnasium.make("ifc/Slider-v0")``, or use the id ``"ifc_bench.envs:ifc/Slider-v0"``.
 
 Importing this package first also chooses MuJoCo's OpenGL backend, which MuJoCo reads once,
 when it is imported: a ``MUJOCO_GL`` set by the user is respected; otherwise, on Linux
@@ -23,35 +23,35 @@ SLIDER_ID = "ifc/Slider-v0"
 """Gymnasium id of the 2-DoF slider (single env and vector env)."""
 
 if SLIDER_ID not in registry:  # idempotent: re-imports and reloads register nothing twice
-    register(id=SLIDER_ID, entry_point="envs.make:make_slider",  # refuses "human" when made
-             vector_entry_point="envs.vector:SliderVectorEnv", max_episode_steps=100)
+    register(id=SLIDER_ID, entry_point="ifc_bench.envs.make:make_slider",  # refuses "human" when made
+             vector_entry_point="ifc_bench.envs.vector:SliderVectorEnv", max_episode_steps=100)
 
 _EXPORTS = {
-    "SliderEnv": "envs.slider",
-    "SliderVectorEnv": "envs.vector",
-    "DemonstratorPolicy": "envs.policy",
-    "Rollout": "envs.rollout",
-    "rollout": "envs.rollout",
-    "batch_rollout": "envs.batch",
-    "batch_policy_rollout": "envs.batch",
-    "render_overlay": "envs.overlay",
-    "gl_status": "envs.gl",
-    "write_video": "envs.video",
-    "read_video_info": "envs.video",
-    "velocity_response": "envs.model",
-    "SimulationInstabilityError": "envs.errors",
-    "RenderingUnavailableError": "envs.errors",
-    "UnsupportedRenderModeError": "envs.errors",
+    "SliderEnv": "ifc_bench.envs.slider",
+    "SliderVectorEnv": "ifc_bench.envs.vector",
+    "DemonstratorPolicy": "ifc_bench.envs.policy",
+    "Rollout": "ifc_bench.envs.rollout",
+    "rollout": "ifc_bench.envs.rollout",
+    "batch_rollout": "ifc_bench.envs.batch",
+    "batch_policy_rollout": "ifc_bench.envs.batch",
+    "render_overlay": "ifc_bench.envs.overlay",
+    "gl_status": "ifc_bench.envs.gl",
+    "write_video": "ifc_bench.envs.video",
+    "read_video_info": "ifc_bench.envs.video",
+    "velocity_response": "ifc_bench.envs.model",
+    "SimulationInstabilityError": "ifc_bench.envs.errors",
+    "RenderingUnavailableError": "ifc_bench.envs.errors",
+    "UnsupportedRenderModeError": "ifc_bench.envs.errors",
 }
 
 __all__ = ["SLIDER_ID", *_EXPORTS]
 
 
 def __getattr__(name):
-    """Import the public names lazily, so ``import envs`` alone does not import MuJoCo."""
+    """Import the public names lazily, so ``import ifc_bench.envs`` alone does not import MuJoCo."""
     if name in _EXPORTS:
         return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'envs' has no attribute {name!r}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():

@@ -15,8 +15,8 @@ import os
 
 import numpy as np
 
-from ifc import RBFFeatures, descent_velocity
-from ifc.validation import check_lam
+from ifc_bench.ifc import RBFFeatures, descent_velocity
+from ifc_bench.ifc.validation import check_lam
 
 from .checks import check_count
 from .errors import SimulationInstabilityError

@@ -121,7 +121,7 @@ def rendering_unavailable(err: BaseException) -> RenderingUnavailableError:
                 working.append(other)
     if working:
         fix = (f"set MUJOCO_GL={working[0]} in the environment before Python starts (MuJoCo "
-               f"reads it once, at import; `import envs` picks egl only when MUJOCO_GL is "
+               f"reads it once, at import; `import ifc_bench.envs` picks egl only when MUJOCO_GL is "
                f"unset and there is no DISPLAY, and only if it runs before `import mujoco`)")
     else:
         fix = ("install a headless OpenGL: EGL with Mesa (Debian/Ubuntu: apt-get install "
@@ -138,7 +138,7 @@ def rendering_unavailable(err: BaseException) -> RenderingUnavailableError:
 @functools.lru_cache(maxsize=1)
 def _rendering_error() -> RenderingUnavailableError | None:
     """None if this process can make a rendering context, else the error saying why."""
-    import mujoco  # here, not at the top: `import envs` must set MUJOCO_GL before MuJoCo loads
+    import mujoco  # here, not at the top: `import ifc_bench.envs` must set MUJOCO_GL before MuJoCo loads
 
     model = mujoco.MjModel.from_xml_string("<mujoco/>")
     with warnings.catch_warnings(record=True) as caught:  # glfw warns, then MuJoCo raises

@@ -16,7 +16,7 @@ import pathlib
 import mujoco
 import numpy as np
 
-from assets import asset_path
+from ifc_bench.assets import asset_path
 
 from .checks import check_count
 

@@ -8,7 +8,7 @@ from collections.abc import Iterable, Iterator, Sequence
 import mujoco
 import numpy as np
 
-from ifc import RBFFeatures
+from ifc_bench.ifc import RBFFeatures
 
 from .model import build_multi_model
 from .render import SceneRenderer

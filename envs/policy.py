@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import GradientPolicy
+from ifc_bench.ifc import GradientPolicy
 
 from .observation import position_of
 

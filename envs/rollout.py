@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from ifc import Trajectory, unexplained
+from ifc_bench.ifc import Trajectory, unexplained
 
 from .checks import check_count
 from .observation import POSITION

@@ -107,8 +107,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
     the state MuJoCo reset to.
 
     ## Arguments
-    ``gymnasium.make("ifc/Slider-v0", **kwargs)`` after ``import envs`` (or the id
-    ``"envs:ifc/Slider-v0"``), or ``SliderEnv(**kwargs)``:
+    ``gymnasium.make("ifc/Slider-v0", **kwargs)`` after ``import ifc_bench.envs`` (or the
+    id ``"ifc_bench.envs:ifc/Slider-v0"``), or ``SliderEnv(**kwargs)``:
 
     | Parameter     | Type                | Default      | Description |
     |---------------|---------------------|--------------|-------------|
@@ -116,7 +116,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
     | `frame_skip`  | int                 | `10`         | Physics steps per control step; dt = timestep × frame_skip (s) |
     | `features`    | ifc.RBFFeatures     | `None`       | Features φ of the task's cost; None for `RBFFeatures()` (5 × 5 grid, F = 25) |
     | `alpha`       | float               | `1.0`        | Weight α of the velocity penalty in the reward (s²/m²) |
-    | `render_mode` | str                 | `None`       | None or `"rgb_array"` (top-down frames with heat map and trail); others, `"human"` included, raise `envs.UnsupportedRenderModeError` |
+    | `render_mode` | str                 | `None`       | None or `"rgb_array"` (top-down frames with heat map and trail); others, `"human"` included, raise `ifc_bench.envs.UnsupportedRenderModeError` |
     | `width`       | int                 | `480`        | Frame width (pixels) |
     | `height`      | int                 | `480`        | Frame height (pixels) |
     | `camera`      | str                 | `"top_down"` | Camera to render from: `"top_down"` (orthographic, shows [0, 1]² exactly when square) or `"oblique"` |

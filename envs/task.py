@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from ifc import RBFFeatures, mix
-from ifc.primitives import default_dictionary, sample_mixtures
+from ifc_bench.ifc import RBFFeatures, mix
+from ifc_bench.ifc.primitives import default_dictionary, sample_mixtures
 
 from .model import JOINTS
 

@@ -1,4 +1,4 @@
-"""``python -m eval``: the ``ifc-bench`` command line."""
+"""``python -m ifc_bench.eval``: the ``ifc-bench`` command line."""
 
 import sys
 

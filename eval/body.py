@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from envs.batch import batch_policy_rollout, batch_rollout
-from envs.model import build_model, velocity_response
+from ifc_bench.envs.batch import batch_policy_rollout, batch_rollout
+from ifc_bench.envs.model import build_model, velocity_response
 
 __all__ = ["Body"]
 

@@ -6,9 +6,9 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from envs.gl import require_rendering  # first: envs screens MUJOCO_GL before MuJoCo loads
-from envs.errors import RenderingUnavailableError
-from ifc import RBFFeatures
+from ifc_bench.envs.gl import require_rendering  # first: envs screens MUJOCO_GL before MuJoCo loads
+from ifc_bench.envs.errors import RenderingUnavailableError
+from ifc_bench.ifc import RBFFeatures
 
 from . import pipeline
 from .beyond import SECTIONS

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import RBFFeatures, Trajectory, unexplained
+from ifc_bench.ifc import RBFFeatures, Trajectory, unexplained
 
 from .files import DatasetError, atomic_write, read_npz
 from .schema import (Array, Value, check_arrays, expect_object, fail, position_range,

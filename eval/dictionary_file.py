@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import descent_field, state_grid
+from ifc_bench.ifc import descent_field, state_grid
 
 from .primitives import MIXTURE_SIZES, MIXTURE_WEIGHTS, PRIMITIVES, default_dictionary
 

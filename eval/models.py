@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import CoefficientPrior
+from ifc_bench.ifc import CoefficientPrior
 
 from .config import Config, config_dict
 from .files import DatasetError, atomic_write, read_npz

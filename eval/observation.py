@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ifc import DemoStats, demo_stats
+from ifc_bench.ifc import DemoStats, demo_stats
 
 from . import streams
 from .dataset import DemoDataset

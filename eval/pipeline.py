@@ -6,7 +6,7 @@ import platform
 
 import numpy as np
 
-from ifc import RBFFeatures, mix
+from ifc_bench.ifc import RBFFeatures, mix
 
 from . import streams
 from .body import Body
@@ -25,7 +25,7 @@ ENV_ID = "ifc/Slider-v0"
 
 def versions():
     """Versions of Python and of the packages the numbers depend on."""
-    # Imported here, never at the top: MuJoCo reads MUJOCO_GL once, and `import envs` sets it.
+    # Imported here, never at the top: MuJoCo reads MUJOCO_GL once, and `import ifc_bench.envs` sets it.
     import gymnasium
     import mujoco
     import scipy

@@ -3,7 +3,7 @@ env draws its default tasks from it too; ``envs`` may not import ``eval``)."""
 
 from __future__ import annotations
 
-from ifc.primitives import (MIXTURE_SIZES, MIXTURE_WEIGHTS, PRIMITIVES, default_dictionary,
+from ifc_bench.ifc.primitives import (MIXTURE_SIZES, MIXTURE_WEIGHTS, PRIMITIVES, default_dictionary,
                             sample_mixtures)
 
 __all__ = ["PRIMITIVES", "MIXTURE_SIZES", "MIXTURE_WEIGHTS", "default_dictionary",

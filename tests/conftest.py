@@ -1,11 +1,11 @@
-"""Shared test setup: ``import envs`` first (it picks MUJOCO_GL before anything imports
+"""Shared test setup: ``import ifc_bench.envs`` first (it picks MUJOCO_GL before anything imports
 MuJoCo), the installed command, and one quick reproduction for the file checks."""
 
 import subprocess
 import sys
 from pathlib import Path
 
-import envs  # noqa: F401 - must run before the first `import mujoco`
+from ifc_bench import envs  # noqa: F401 - must run before the first `import mujoco`
 import pytest
 
 # The console script pip installs beside the interpreter that runs the tests.
@@ -30,7 +30,7 @@ def quick_results(tmp_path_factory):
 @pytest.fixture(scope="session")
 def gl():
     """Skip the test, with the full reason, when this machine has no working OpenGL backend."""
-    from envs.render import gl_status
+    from ifc_bench.envs.render import gl_status
 
     ok, message = gl_status()
     if not ok:

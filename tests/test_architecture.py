@@ -10,6 +10,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("ifc", "envs", "eval", "benchmarks", "assets")
+NAMESPACE = "ifc_bench."
+"""Installed, the packages are ifc_bench.ifc, ifc_bench.envs, …; here they are named by folder."""
 
 EVAL_LAYERS = {
     "eval.__main__": 6,
@@ -50,13 +52,16 @@ def _imports(name):
     out = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            out += [(alias.name, (), node.lineno) for alias in node.names]
+            out += [(alias.name.removeprefix(NAMESPACE), (), node.lineno) for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = here[: len(here) - node.level + 1]
                 target = ".".join(base + ([node.module] if node.module else []))
+            elif node.module == NAMESPACE.rstrip("."):  # from ifc_bench import envs
+                out += [(alias.name, (), node.lineno) for alias in node.names]
+                continue
             else:
-                target = node.module
+                target = node.module.removeprefix(NAMESPACE)
             names = tuple(alias.name for alias in node.names)
             out.append((target, names, node.lineno))
     return out
@@ -104,6 +109,22 @@ def test_no_import_cycle():
         if name not in state:
             visit(name, [name])
     assert not cycles, [" → ".join(c) for c in cycles]
+
+
+def _bare_imports(path):
+    """Absolute imports of a project package that skip the ifc_bench namespace, in ``path``."""
+    tree = ast.parse(path.read_text(), str(path))
+    return [f"{path.relative_to(ROOT)}:{node.lineno} imports {name}" for node in ast.walk(tree)
+            for name in ([a.name for a in node.names] if isinstance(node, ast.Import)
+                         else [node.module] if isinstance(node, ast.ImportFrom) and not node.level
+                         else [])
+            if name and name.split(".")[0] in PACKAGES[:3] + ("assets",)]
+
+
+def test_every_import_of_ours_goes_through_the_namespace():
+    """Installed, ``envs`` or ``eval`` may be someone else's package; ours is ``ifc_bench.envs``."""
+    paths = [p for p, _ in MODULES.values()] + sorted((ROOT / "tests").glob("*.py"))
+    assert not [hit for path in paths for hit in _bare_imports(path)]
 
 
 def test_no_private_name_crosses_a_module():

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from conftest import run
 
-from eval import cli
-from eval.paper import METHODS
+from ifc_bench.eval import cli
+from ifc_bench.eval.paper import METHODS
 
 @pytest.mark.parametrize("args, needle", [
     (["--bogus"], "unrecognized arguments: --bogus"),
@@ -124,7 +124,7 @@ def test_a_failed_reproduce_leaves_the_old_results(quick_results, tmp_path, monk
     out = tmp_path / "results"
     shutil.copytree(quick_results, out)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    from eval import pipeline
+    from ifc_bench.eval import pipeline
 
     def boom(*args, **kwargs):
         raise RuntimeError("interrupted")
@@ -218,15 +218,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_here(*args, mujoco_gl):
-    """``python -m eval`` on this checkout's code with MUJOCO_GL=mujoco_gl and no display."""
+    """``python -m ifc_bench`` from the checkout (its folders must not shadow the install),
+    with MUJOCO_GL=mujoco_gl and no display."""
     env = {k: v for k, v in os.environ.items()
            if k not in ("DISPLAY", "WAYLAND_DISPLAY", "PYOPENGL_PLATFORM")}
-    return subprocess.run([sys.executable, "-m", "eval", *args], cwd=ROOT, capture_output=True,
+    return subprocess.run([sys.executable, "-m", "ifc_bench", *args], cwd=ROOT, capture_output=True,
                           text=True, timeout=600, env={**env, "MUJOCO_GL": mujoco_gl})
 
 
 def _skip_if_it_loads(mujoco_gl):
-    from envs.gl import screen_backend
+    from ifc_bench.envs.gl import screen_backend
 
     if not screen_backend(mujoco_gl):
         pytest.skip(f"MUJOCO_GL={mujoco_gl} loads on this machine")

@@ -9,13 +9,13 @@ import json
 import numpy as np
 import pytest
 
-from eval import cli
-from eval.body import Body
-from eval.dataset import load_dataset
-from eval.dictionary_file import (DictionaryFileError, load_dictionary, mixture_speed_bound,
+from ifc_bench.eval import cli
+from ifc_bench.eval.body import Body
+from ifc_bench.eval.dataset import load_dataset
+from ifc_bench.eval.dictionary_file import (DictionaryFileError, load_dictionary, mixture_speed_bound,
                                   read_dictionary_file)
-from eval.primitives import MIXTURE_WEIGHTS, default_dictionary, sample_mixtures
-from ifc import RBFFeatures, descent_velocity, mix
+from ifc_bench.eval.primitives import MIXTURE_WEIGHTS, default_dictionary, sample_mixtures
+from ifc_bench.ifc import RBFFeatures, descent_velocity, mix
 
 FEATURES = RBFFeatures()
 

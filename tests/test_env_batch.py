@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
-from assets import asset_path
-from envs.batch import batch_policy_rollout, batch_rollout
-from envs.policy import DemonstratorPolicy
-from envs.rollout import Rollout, rollout
-from envs.errors import SimulationInstabilityError
-from envs.multi import MultiSlider
-from envs.slider import SliderEnv
-from envs.vector import SliderVectorEnv
-from ifc import RBFFeatures, Trajectory
+from ifc_bench.assets import asset_path
+from ifc_bench.envs.batch import batch_policy_rollout, batch_rollout
+from ifc_bench.envs.policy import DemonstratorPolicy
+from ifc_bench.envs.rollout import Rollout, rollout
+from ifc_bench.envs.errors import SimulationInstabilityError
+from ifc_bench.envs.multi import MultiSlider
+from ifc_bench.envs.slider import SliderEnv
+from ifc_bench.envs.vector import SliderVectorEnv
+from ifc_bench.ifc import RBFFeatures, Trajectory
 
 N_STEPS = 80
 

@@ -12,12 +12,12 @@ import sys
 import numpy as np
 import pytest
 
-import envs.gl as opengl
-import envs.render as render
-from envs.errors import RenderingUnavailableError
-from envs.overlay import render_overlay
-from envs.render import pixel_of
-from envs.slider import SliderEnv
+import ifc_bench.envs.gl as opengl
+import ifc_bench.envs.render as render
+from ifc_bench.envs.errors import RenderingUnavailableError
+from ifc_bench.envs.overlay import render_overlay
+from ifc_bench.envs.render import pixel_of
+from ifc_bench.envs.slider import SliderEnv
 
 SIZE = 160
 
@@ -195,8 +195,8 @@ def test_without_a_loadable_backend_the_env_simulates_and_rendering_says_why(muj
     if not opengl.screen_backend(mujoco_gl):
         pytest.skip(f"MUJOCO_GL={mujoco_gl} loads here")
     env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
-    code = ("import envs, numpy as np\n"
-            "from envs.slider import SliderEnv\n"
+    code = ("import ifc_bench.envs as envs, numpy as np\n"
+            "from ifc_bench.envs.slider import SliderEnv\n"
             "e = SliderEnv(render_mode='rgb_array')\n"
             "e.reset(seed=0)\n"
             "print(e.step(np.zeros(2))[0].shape)\n"

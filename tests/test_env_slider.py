@@ -8,20 +8,20 @@ import pickle
 import re
 import warnings
 
-import envs
+from ifc_bench import envs
 import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from assets import asset_path
-from envs.policy import DemonstratorPolicy
-from envs.rollout import rollout
-from envs.errors import SimulationInstabilityError, UnsupportedRenderModeError
-from envs.slider import SliderEnv
-from ifc import RBFFeatures, mix
-from ifc.primitives import default_dictionary
+from ifc_bench.assets import asset_path
+from ifc_bench.envs.policy import DemonstratorPolicy
+from ifc_bench.envs.rollout import rollout
+from ifc_bench.envs.errors import SimulationInstabilityError, UnsupportedRenderModeError
+from ifc_bench.envs.slider import SliderEnv
+from ifc_bench.ifc import RBFFeatures, mix
+from ifc_bench.ifc.primitives import default_dictionary
 
 IFC_IDS = sorted(spec_id for spec_id in gym.registry if spec_id.startswith("ifc/"))
 
@@ -41,8 +41,8 @@ def unstable_xml(tmp_path):
 def test_ids_are_registered_once_and_reimport_is_idempotent():
     assert IFC_IDS == ["ifc/Slider-v0"]
     spec = gym.spec("ifc/Slider-v0")
-    assert spec.entry_point == "envs.make:make_slider"
-    assert spec.vector_entry_point == "envs.vector:SliderVectorEnv"
+    assert spec.entry_point == "ifc_bench.envs.make:make_slider"
+    assert spec.vector_entry_point == "ifc_bench.envs.vector:SliderVectorEnv"
     assert spec.max_episode_steps == 100
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # an "Overriding environment" warning would fail
@@ -55,7 +55,7 @@ def test_ids_are_registered_once_and_reimport_is_idempotent():
 @pytest.mark.filterwarnings("ignore:.*maximum value is infinity")  # q̇ is unbounded, as Reacher's
 @pytest.mark.filterwarnings("ignore:.*minimum value is -infinity")
 def test_check_env_passes(env_id):
-    from envs.gl import gl_status
+    from ifc_bench.envs.gl import gl_status
 
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=not gl_status()[0])

@@ -7,8 +7,8 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from envs.overlay import render_overlay
-from envs.video import read_video_info, write_video
+from ifc_bench.envs.overlay import render_overlay
+from ifc_bench.envs.video import read_video_info, write_video
 
 
 def frames(n, height=48, width=64):

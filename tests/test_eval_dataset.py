@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from eval.dataset import SCHEMA_VERSION, DatasetError, DemoDataset, load_dataset, save_dataset
-from eval.primitives import PRIMITIVES, default_dictionary, sample_mixtures
-from ifc import RBFFeatures, first_order_rollout, mix
+from ifc_bench.eval.dataset import SCHEMA_VERSION, DatasetError, DemoDataset, load_dataset, save_dataset
+from ifc_bench.eval.primitives import PRIMITIVES, default_dictionary, sample_mixtures
+from ifc_bench.ifc import RBFFeatures, first_order_rollout, mix
 
 
 def _dataset(n=8, t=20, seed=0):

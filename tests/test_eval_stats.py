@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from eval.stats import paired_ratio, summarize
+from ifc_bench.eval.stats import paired_ratio, summarize
 
 
 def test_paired_ratio_of_a_method_with_itself_is_exactly_one():

@@ -5,11 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from eval.config import Config
-from eval.paper import METHODS, fit_models
-from eval.paper.tuning import GRIDS, candidates, validation_split
-from eval.primitives import default_dictionary, sample_mixtures
-from ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
+from ifc_bench.eval.config import Config
+from ifc_bench.eval.paper import METHODS, fit_models
+from ifc_bench.eval.paper.tuning import GRIDS, candidates, validation_split
+from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
+from ifc_bench.ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
                  infer_coefficients, infer_with_prior, mix)
 
 
@@ -72,7 +72,7 @@ def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
 def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     """The choice is the argmin of the validation table, and the test tasks play no part:
     the same training set gives the same choice whatever the evaluation draws."""
-    from eval.pipeline import record
+    from ifc_bench.eval.pipeline import record
     config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
                                  n_init=1, noise_levels=(0.001,))
     dataset = record(config)
@@ -90,9 +90,9 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
 def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set():
     """Issue 10: permuting the training demonstrations moves no headline mean by over 5%
     (noise-free, so that the permutation does not also re-pair the noise draws)."""
-    from eval.body import Body
-    from eval.paper import evaluate
-    from eval.pipeline import record
+    from ifc_bench.eval.body import Body
+    from ifc_bench.eval.paper import evaluate
+    from ifc_bench.eval.pipeline import record
     config = dataclasses.replace(Config(), n_train=40, n_test=12, n_steps=60, n_new_starts=2,
                                  n_init=1, noise_levels=(0.0,))
     dataset = record(config)

@@ -13,12 +13,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eval import cli
-from eval.dataset import load_dataset
-from eval.files import DatasetError
-from eval.models import load_models
-from eval.paper import load_samples
-from eval.schema import load_results
+from ifc_bench.eval import cli
+from ifc_bench.eval.dataset import load_dataset
+from ifc_bench.eval.files import DatasetError
+from ifc_bench.eval.models import load_models
+from ifc_bench.eval.paper import load_samples
+from ifc_bench.eval.schema import load_results
 
 FUZZ = settings(max_examples=60, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow])

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from eval.primitives import default_dictionary, sample_mixtures
-from ifc import DictionaryLearner, RBFFeatures, demo_stats, first_order_rollout, mix, principal_angles
-from ifc.em import em_dictionary
-from ifc.steps import a_step
+from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
+from ifc_bench.ifc import DictionaryLearner, RBFFeatures, demo_stats, first_order_rollout, mix, principal_angles
+from ifc_bench.ifc.em import em_dictionary
+from ifc_bench.ifc.steps import a_step
 
 
 def _data(n, noise, seed=0, t=80):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ifc import (CostFunction, GradientPolicy, RBFFeatures, Trajectory, demo_stats, mix,
+from ifc_bench.ifc import (CostFunction, GradientPolicy, RBFFeatures, Trajectory, demo_stats, mix,
                  regression_data)
 
 
@@ -154,7 +154,7 @@ def test_actuator_response_is_modelled_exactly():
         positions.append(q)
     traj = Trajectory(np.array(positions), np.zeros((150, 2)), np.zeros(150, bool), 0.02)
     assert np.all((traj.positions > 0) & (traj.positions < 1))
-    from ifc import flat_betas
+    from ifc_bench.ifc import flat_betas
     exact = flat_betas(demo_stats([traj], features, response=taps), ridge=1e-12)[0]
     first_order = flat_betas(demo_stats([traj], features), ridge=1e-12)[0]
     y, phi = regression_data(traj, features, response=taps)

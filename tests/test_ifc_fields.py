@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ifc import (BehaviorCloning, RBFFeatures, Trajectory, descent_field, descent_velocity,
+from ifc_bench.ifc import (BehaviorCloning, RBFFeatures, Trajectory, descent_field, descent_velocity,
                  field_error, match_atoms, policy_metric, principal_angles, state_grid)
 
 

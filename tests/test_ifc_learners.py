@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, FlatImitator,
+from ifc_bench.ifc import (DemoStats, DictionaryFromCoefficients, DictionaryLearner, FlatImitator,
                  infer_coefficients, match_atoms,
                  NotFittedError, RBFFeatures, demo_stats, dictionary_loss, first_order_rollout,
                  principal_angles)
@@ -149,7 +149,7 @@ def test_continuation_does_not_apply_to_init_arrays_positive_l1_or_other_d_steps
 
 
 def test_extra_atoms_fit_in_what_the_demonstrations_allow():
-    from ifc.continuation import extra_atoms
+    from ifc_bench.ifc.continuation import extra_atoms
     _, _, stats = _tasks(np.random.default_rng(16), 8, 3, starts_per_task=4)
     assert extra_atoms(stats, 3, 4, 0.0) == 4
     assert extra_atoms(stats, 6, 4, 0.0) == 2                 # K + p <= N = 8
@@ -162,7 +162,7 @@ def test_extra_atoms_fit_in_what_the_demonstrations_allow():
 
 
 def test_fits_above_k_see_evenly_spaced_demonstrations():
-    from ifc.continuation import stage_demos
+    from ifc_bench.ifc.continuation import stage_demos
     _, _, stats = _tasks(np.random.default_rng(17), 8, 3, starts_per_task=2)
     assert stage_demos(stats) is stats
     assert np.array_equal(stage_demos(stats, 3).yy, stats.yy[[0, 4, 7]])
@@ -318,7 +318,7 @@ def test_init_array_starts_from_given_atoms():
 
 @pytest.mark.parametrize("solver", ["recursive", "moments", "surrogate"])
 def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss(solver):
-    from ifc.online import OnlineDictionaryLearner
+    from ifc_bench.ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(15)
     dictionary, _, stats = _tasks(rng, 200, 6, starts_per_task=4)
     online = OnlineDictionaryLearner(FEATURES, 6, lam=LAM, solver=solver)
@@ -343,7 +343,7 @@ def test_online_learner_keeps_constant_memory_and_approaches_the_batch_loss(solv
 
 
 def test_online_recursive_solver_tracks_the_batch_learner_on_noisy_single_starts():
-    from ifc.online import OnlineDictionaryLearner
+    from ifc_bench.ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(18)
     _, _, stats = _tasks(rng, 240, 6, noise=5e-4)
     stats = stats[np.flatnonzero(stats.n_samples >= 12)[:200]]     # drop masses that stuck
@@ -362,8 +362,8 @@ def test_online_recursive_solver_tracks_the_batch_learner_on_noisy_single_starts
 
 
 def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
-    from ifc.flat import flat_subspace
-    from ifc.online import OnlineDictionaryLearner
+    from ifc_bench.ifc.flat import flat_subspace
+    from ifc_bench.ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(16)
     _, _, stats = _tasks(rng, 60, 4, starts_per_task=3)
     online = OnlineDictionaryLearner(FEATURES, 4, lam=LAM, solver="moments")
@@ -378,7 +378,7 @@ def test_online_moments_solver_is_the_batch_flat_initialization_in_one_pass():
 
 
 def test_online_learner_rejects_what_it_cannot_do():
-    from ifc.online import OnlineDictionaryLearner
+    from ifc_bench.ifc.online import OnlineDictionaryLearner
     rng = np.random.default_rng(17)
     _, _, stats = _tasks(rng, 20, 3, starts_per_task=2)
     for solver in ("recursive", "moments"):
@@ -404,7 +404,7 @@ def test_online_learner_rejects_what_it_cannot_do():
 
 
 def test_incremental_learner_finds_the_unexplained_part_of_a_withheld_atom():
-    from ifc.incremental import IncrementalDictionaryLearner
+    from ifc_bench.ifc.incremental import IncrementalDictionaryLearner
     rng = np.random.default_rng(16)
     dictionary, _, stats = _tasks(rng, 150, 4, starts_per_task=2)
     known = dictionary[:, :3]
@@ -420,7 +420,7 @@ def test_incremental_learner_finds_the_unexplained_part_of_a_withheld_atom():
 
 
 def test_huber_ignores_gross_outliers_that_least_squares_follows():
-    from ifc.regularizers import huber_fit
+    from ifc_bench.ifc.regularizers import huber_fit
     rng = np.random.default_rng(17)
     x = rng.standard_normal((400, 5))
     w = rng.standard_normal(5)
@@ -433,7 +433,7 @@ def test_huber_ignores_gross_outliers_that_least_squares_follows():
 
 
 def test_lasso_from_stats_satisfies_its_optimality_conditions():
-    from ifc.regularizers import lasso_from_stats
+    from ifc_bench.ifc.regularizers import lasso_from_stats
     rng = np.random.default_rng(18)
     _, _, stats = _tasks(rng, 10, 3, starts_per_task=6)
     l1 = 0.1 * np.trace(stats.gram, axis1=1, axis2=2).mean() / 25
@@ -446,7 +446,7 @@ def test_lasso_from_stats_satisfies_its_optimality_conditions():
 
 
 def test_sparsest_rotation_undoes_an_unknown_mixing():
-    from ifc.rotation import sparsest_rotation
+    from ifc_bench.ifc.rotation import sparsest_rotation
     rng = np.random.default_rng(19)
     dictionary = rng.standard_normal((25, 4))
     coefficients = np.zeros((120, 4))
@@ -464,7 +464,7 @@ def test_sparsest_rotation_undoes_an_unknown_mixing():
 
 def _every_learner():
     """One instance of every learner, with some non-default arguments."""
-    from ifc import BehaviorCloning, IncrementalDictionaryLearner, OnlineDictionaryLearner
+    from ifc_bench.ifc import BehaviorCloning, IncrementalDictionaryLearner, OnlineDictionaryLearner
     known = np.linalg.qr(np.random.default_rng(20).standard_normal((25, 2)))[0]
     return [FlatImitator(FEATURES, lam=LAM, ridge=1e-3),
             DictionaryFromCoefficients(FEATURES, lam=LAM, solver="gradient"),
@@ -499,5 +499,5 @@ def test_repr_shows_only_what_differs_from_the_defaults():
     assert repr(model) == (f"DictionaryLearner(features={FEATURES!r}, n_components=3, "
                            f"l1=0.5)")
     known = np.ones((25, 2))
-    from ifc import IncrementalDictionaryLearner
+    from ifc_bench.ifc import IncrementalDictionaryLearner
     assert "known=array(shape=(25, 2))" in repr(IncrementalDictionaryLearner(FEATURES, known))

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from eval import cli
-from eval.files import atomic_write
-from eval.output import MARKER, OutputError, staged_directory, update_json
+from ifc_bench.eval import cli
+from ifc_bench.eval.files import atomic_write
+from ifc_bench.eval.output import MARKER, OutputError, staged_directory, update_json
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,7 +75,7 @@ def test_a_failed_run_leaves_the_old_results_and_no_staging(tmp_path):
 _SWAP = """
 import sys
 from pathlib import Path
-from eval.output import staged_directory
+from ifc_bench.eval.output import staged_directory
 with staged_directory(Path(sys.argv[1])) as stage:
     (stage / "results.json").write_text("new")
     (stage / "models.npz").write_text("new")
@@ -89,7 +89,7 @@ with staged_directory(Path(sys.argv[1])) as stage:
 def test_a_run_killed_at_any_step_leaves_old_or_new_results_and_is_cleaned_up(tmp_path, step):
     target = tmp_path / "results"
     _results(target, "old")
-    env = {**os.environ, "IFC_BENCH_FAULT": step, "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "IFC_BENCH_FAULT": step}
     killed = subprocess.run([sys.executable, "-c", _SWAP, str(target), step], env=env,
                             capture_output=True, text=True, timeout=120)
     assert killed.returncode == 75, killed.stderr
@@ -108,7 +108,7 @@ def test_a_run_killed_at_any_step_leaves_old_or_new_results_and_is_cleaned_up(tm
 
 _WRITER = """
 import sys
-from eval.output import update_json
+from ifc_bench.eval.output import update_json
 for i in range(int(sys.argv[3])):
     update_json(sys.argv[1], lambda r, i=i: r.setdefault("beyond", {}).update(
         {f"{sys.argv[2]}{i}": i}))
@@ -118,9 +118,8 @@ for i in range(int(sys.argv[3])):
 def test_two_concurrent_writers_of_one_results_file_lose_nothing(tmp_path):
     target = tmp_path / "results"
     _results(target, json.dumps({"config": {}}))
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     writers = [subprocess.Popen([sys.executable, "-c", _WRITER, str(target / "results.json"),
-                                 name, "40"], env=env) for name in ("a", "b")]
+                                 name, "40"]) for name in ("a", "b")]
     assert [w.wait(timeout=120) for w in writers] == [0, 0]
     beyond = json.loads((target / "results.json").read_text())["beyond"]
     assert sorted(beyond) == sorted(f"{n}{i}" for n in "ab" for i in range(40))
@@ -198,9 +197,8 @@ def test_version_help_and_python_dash_m(capsys):
     with pytest.raises(SystemExit) as stop:
         cli.main(["--version"])
     assert stop.value.code == 0 and capsys.readouterr().out.startswith("ifc-bench ")
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for command in ("record", "fit", "evaluate", "figures", "video"):
-        text = subprocess.run([sys.executable, "-m", "eval", command, "--help"], env=env,
+        text = subprocess.run([sys.executable, "-m", "ifc_bench", command, "--help"],
                               capture_output=True, text=True, timeout=120).stdout
         for option in ("--out", "--dataset", "--models", "--results"):
             if option in text:       # every option it has comes with a help line

@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import DictionaryLearner, match_atoms, principal_angles
-from ifc.rotation import sparsest_rotation
+from ifc_bench.ifc import DictionaryLearner, match_atoms, principal_angles
+from ifc_bench.ifc.rotation import sparsest_rotation
 
 from .. import streams
 from ..observation import response_of, train_stats

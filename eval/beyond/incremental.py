@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc.incremental import IncrementalDictionaryLearner
+from ifc_bench.ifc.incremental import IncrementalDictionaryLearner
 
 from .. import streams
 from ..observation import response_of, train_stats

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import DictionaryLearner, demo_stats, dictionary_loss
+from ifc_bench.ifc import DictionaryLearner, demo_stats, dictionary_loss
 
 from .. import streams
 from ..observation import observe, response_of

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import DictionaryLearner, dictionary_loss, infer_coefficients
-from ifc.online import OnlineDictionaryLearner
+from ifc_bench.ifc import DictionaryLearner, dictionary_loss, infer_coefficients
+from ifc_bench.ifc.online import OnlineDictionaryLearner
 
 from .. import streams
 from ..observation import response_of, train_stats

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, mix, regression_data,
+from ifc_bench.ifc import (Trajectory, demo_stats, flat_betas, infer_coefficients, mix, regression_data,
                  relative_l2)
-from ifc.regularizers import huber_fit, lasso_from_stats
+from ifc_bench.ifc.regularizers import huber_fit, lasso_from_stats
 
 from .. import streams
 from ..body import Body

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ifc import (demo_stats, descent_field, field_error, match_atoms, mix, policy_metric,
+from ifc_bench.ifc import (demo_stats, descent_field, field_error, match_atoms, mix, policy_metric,
                  principal_angles, state_grid)
 
 from .. import streams

@@ -10,9 +10,9 @@ dictionary) the demonstrator's coefficients.
 
 from __future__ import annotations
 
-from ifc import CoefficientPrior, DictionaryFromCoefficients, DictionaryLearner, mix
-from ifc.em import em_dictionary
-from ifc.steps import a_step
+from ifc_bench.ifc import CoefficientPrior, DictionaryFromCoefficients, DictionaryLearner, mix
+from ifc_bench.ifc.em import em_dictionary
+from ifc_bench.ifc.steps import a_step
 
 from ..config import Config
 from ..dataset import DemoDataset

@@ -9,7 +9,7 @@ empirical-Bayes prior on the coefficients (``ifc.prior``).
 
 from __future__ import annotations
 
-from ifc import BehaviorCloning, Trajectory, flat_betas, infer_with_prior, mix
+from ifc_bench.ifc import BehaviorCloning, Trajectory, flat_betas, infer_with_prior, mix
 
 __all__ = ["COST_METHODS", "DICTIONARY_METHODS", "cost_betas", "fit_cloner"]
 

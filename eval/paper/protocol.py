@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from ifc import mix
+from ifc_bench.ifc import mix
 
 from .. import streams
 from ..config import Config

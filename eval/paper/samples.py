@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import displacement_l2, relative_l2
+from ifc_bench.ifc import displacement_l2, relative_l2
 
 from ..config import Config
 from ..files import read_npz

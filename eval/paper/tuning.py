@@ -13,7 +13,7 @@ import itertools
 
 import numpy as np
 
-from ifc import descent_field, field_error, state_grid
+from ifc_bench.ifc import descent_field, field_error, state_grid
 
 from .. import streams
 from .methods import cost_betas, fit_cloner

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ifc import match_atoms
+from ifc_bench.ifc import match_atoms
 
 from ..models import model_key
 from ..paper import METHODS, error_key

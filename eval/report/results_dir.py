@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ifc import CostFunction
+from ifc_bench.ifc import CostFunction
 
 from ..dataset import load_dataset
 from ..files import DatasetError

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from envs import render_overlay, write_video
+from ifc_bench.envs import render_overlay, write_video
 
 from ..paper import METHODS
 from ..plotting import METHOD_LABELS
