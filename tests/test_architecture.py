@@ -18,6 +18,7 @@ EVAL_LAYERS = {
     "eval.cli": 5,
     "eval.options": 5,
     "eval.report": 4,
+    "eval.lasa": 4,
     "eval.beyond": 3,
     "eval.pipeline": 2,
     "eval.paper": 1,

@@ -1,0 +1,1 @@
+"""The LASA handwriting set (Khansari-Zadeh & Billard 2011) on the slider: human demonstrations."""
