@@ -20,7 +20,7 @@ from ..observation import observe, response_of
 from ..plotting import panel_row, save_figure
 
 __all__ = ["FIGURE", "TITLE", "run_model_selection", "run", "plot_model_selection", "summary",
-           "select_roughness"]
+           "select_roughness", "one_standard_error"]
 
 FIGURE, TITLE = "fig7_model_selection.png", "Model selection: held-out loss against K"
 
@@ -95,13 +95,19 @@ def _select(dataset, config, ks, noise, n_init):
                      "heldout_mean": float(losses.mean()),
                      "heldout_se": float(losses.std(ddof=1) / np.sqrt(len(losses)))})
     rows.reverse()
-    best = min(rows, key=lambda r: r["heldout_mean"])
-    chosen = min(r["k"] for r in rows
-                 if r["heldout_mean"] <= best["heldout_mean"] + best["heldout_se"])
+    chosen = one_standard_error(rows)
     true_k = int(dataset.dictionary.shape[1])
     return {"noise": noise, "rows": rows, "n_heldout": int(usable.sum()),
             "n_heldout_unusable": int((~usable).sum()), "selected_k": int(chosen),
             "found_true_k": chosen == true_k}
+
+
+def one_standard_error(rows):
+    """The one-standard-error rule: the smallest ``k`` of ``rows`` (dicts with ``k``,
+    ``heldout_mean``, ``heldout_se``) whose mean is within one SE of the lowest mean."""
+    best = min(rows, key=lambda r: r["heldout_mean"])
+    return min(r["k"] for r in rows
+               if r["heldout_mean"] <= best["heldout_mean"] + best["heldout_se"])
 
 
 def run_model_selection(dataset, config, ks=range(2, 13), noise_levels=(0.0, 0.0005),
