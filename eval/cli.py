@@ -19,6 +19,9 @@ from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, write_json_atomic
+from .lasa.command import messages as lasa_messages
+from .lasa.command import run_lasa
+from .lasa.data import LasaUnavailableError
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
@@ -88,12 +91,19 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 def _needs_rendering(args) -> bool:
     """Whether the command renders (the videos): only these need OpenGL."""
-    return args.command == "video" or (args.command == "reproduce" and not args.no_videos)
+    return args.command == "video" or (args.command in ("reproduce", "lasa")
+                                       and not args.no_videos)
 
 
 def _run(args):
     if _needs_rendering(args):
         require_rendering()  # before any work, not after the fits
+    if args.command == "lasa":
+        progress = Progress(lasa_messages(args.quick))
+        run_lasa(args.out, seed=args.seed, quick=args.quick, videos=not args.no_videos,
+                 force=args.force, progress=progress)
+        progress.close()
+        return
     if args.command in SECTION_COMMANDS or args.command == "beyond":
         names = (list(SECTIONS) if args.command == "beyond"
                  else [SECTION_COMMANDS[args.command]])
@@ -184,12 +194,12 @@ def main(argv=None):
         if args.command is None:
             raise UsageError(f"expected a command: one of {', '.join(commands)}")
         _run(args)
-    except (UsageError, DatasetError, OutputError) as exc:
+    except (UsageError, DatasetError, OutputError, LasaUnavailableError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
     except RenderingUnavailableError as exc:
         summary = getattr(exc, "summary", " ".join(str(exc).split()))
-        skip = " Or pass --no-videos." if args.command == "reproduce" else ""
+        skip = " Or pass --no-videos." if args.command in ("reproduce", "lasa") else ""
         print(f"ifc-bench: error: {summary}{skip}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

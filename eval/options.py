@@ -140,6 +140,17 @@ def build_parser(version="unknown"):
                    help="the folder for results.json, samples.npz and the reports "
                         "(default ./results)")
     _config_options(p)
+    p = sub.add_parser("lasa", help="the LASA handwriting set: real demonstrations, shared "
+                                    "primitives, leave one shape out (needs the 'lasa' extra)")
+    p.add_argument("--out", type=Path, default=Path("results-lasa"),
+                   help="results directory (default ./results-lasa), replaced only when "
+                        "complete and only if ifc-bench made it")
+    p.add_argument("--force", action="store_true",
+                   help="replace --out even if it is a file or a folder ifc-bench did not make")
+    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
+                   help="random seed (default 0); the same seed gives the same results.json")
+    p.add_argument("--quick", action="store_true", help="six shapes, K in {2, 3}: for tests")
     # One subcommand per registered section (its title is the help line), then all of them.
     for name, help_text in (*((command, SECTIONS[section].title)
                               for command, section in SECTION_COMMANDS.items()),

@@ -22,7 +22,8 @@ from .scores import cloning_losses, cost_losses, trajectory_scores
 from .selection import Validation, fit_full, k_ladder, refined, tune_full
 from .shapes import starts_of
 
-__all__ = ["COST", "METHODS", "STAND_STILL", "METRICS", "held_out_shape", "leave_one_shape_out"]
+__all__ = ["COST", "METHODS", "STAND_STILL", "METRICS", "choose", "held_out_shape",
+           "leave_one_shape_out"]
 
 COST = ("full", "flat", "flat_roughness")
 """The imitators that infer a cost β; behavior cloning infers a policy."""
@@ -31,6 +32,8 @@ METHODS = (*COST, "behavior_cloning", STAND_STILL)
 METRICS = ("velocity_rmse", "velocity_relative", "dtw", "swept_area", "displacement_l2")
 """Per (seen, reproduced) pair: velocity RMSE (m/s) and relative error at the demonstration's
 states, DTW distance (m), swept error area (m²), ‖q − q̂‖/‖q − q_0‖ (the benchmark's)."""
+TRAJECTORY = ("dtw", "swept_area", "displacement_l2")
+"""The metrics measured on the body's reproductions."""
 
 
 def _split(data, train, options):
@@ -40,7 +43,7 @@ def _split(data, train, options):
     return [train[i] for i in fit], [train[i] for i in held]
 
 
-def _choose(data, train, options):
+def choose(data, train, options):
     """Every method's setting and the full learner's (D, prior), from the shapes ``train``."""
     fit, held = _split(data, train, options)
     validation = Validation(data, held, options)
@@ -90,7 +93,7 @@ def held_out_shape(data, index, options):
     ``arrays``: the reproductions when demonstration 0 is seen, and the coefficients.
     """
     train = [i for i in range(len(data)) if i != index]
-    choice, (dictionary, prior) = _choose(data, train, options)
+    choice, (dictionary, prior) = choose(data, train, options)
     chosen = choice["hyperparameters"]
     stats, trajs = data.stats[index], data.trajectories[index]
     n = len(trajs)
@@ -105,20 +108,26 @@ def held_out_shape(data, index, options):
     seen, shown = _pairs(n)
     transitions = stats.n_samples / data.features.n_states
     reps = _replay(data, index, betas, cloner, seen, shown)
+    # the trajectory metrics, one batch per reproduced demonstration (every method, every s)
+    traj_scores = {m: {k: np.empty(len(seen)) for k in TRAJECTORY} for m in METHODS}
+    for j in range(n):
+        pairs = np.flatnonzero(shown == j)
+        batch = np.stack([reps[m][p] for m in METHODS for p in pairs])
+        scores = trajectory_scores(trajs[j].positions, batch)
+        for i, m in enumerate(METHODS):
+            for k in TRAJECTORY:
+                traj_scores[m][k][pairs] = scores[k][i * len(pairs):(i + 1) * len(pairs)]
     metrics = {}
     for method in METHODS:
         loss = losses[method][seen, shown]
         values = {"velocity_rmse": np.sqrt(loss / transitions[shown]),
-                  "velocity_relative": np.sqrt(loss / stats.yy[shown])}
-        scores = [trajectory_scores(trajs[j].positions, q[None])
-                  for q, j in zip(reps[method], shown)]
-        for name in ("dtw", "swept_area", "displacement_l2"):
-            values[name] = np.array([s[name][0] for s in scores])
+                  "velocity_relative": np.sqrt(loss / stats.yy[shown]), **traj_scores[method]}
         metrics[method] = {name: values[name].reshape(n, n - 1).tolist() for name in METRICS}
     row = {"shape": data.names[index], **choice, "metrics": metrics}
     first = seen == 0
     arrays = {f"{method}/seen0": [q for q, keep in zip(reps[method], first) if keep]
               for method in METHODS}
+    arrays.update({f"{method}/beta0": betas[method][0] for method in COST})
     arrays["full/coefficients"] = np.linalg.lstsq(dictionary, betas["full"].T, rcond=None)[0].T
     return row, arrays
 

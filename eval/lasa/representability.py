@@ -11,8 +11,6 @@ crosses itself cannot be drawn by any autonomous first-order field: the crossing
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from ifc_bench.ifc import RBFFeatures, demo_stats, flat_betas
@@ -67,16 +65,14 @@ def fit_shape(trajectories, features, lam=1.0, ridge=RIDGE):
 
 
 def representability(lasa, grids=GRIDS, lam=1.0):
-    """The section of results.json: per grid and shape the two errors, and each shape's
-    crossings; with each grid's statistics time per demonstration (the learners' F×F cost)."""
+    """The section of results.json: per grid and shape the two errors, each grid's ΦᵀΦ size
+    per demonstration (the learners' F×F cost), and each shape's crossings."""
     rows = {}
     for g in grids:
         features = grid_features(g)
-        start = time.process_time()
         per_shape = {shape.name: fit_shape(shape.trajectories, features, lam)
                      for shape in lasa.shapes}
         rows[str(g)] = {"n_features": features.n_features, "shapes": per_shape,
-                        "cpu_s": time.process_time() - start,
                         "gram_bytes_per_demo": 8 * features.n_features ** 2}
     return {"grids": rows,
             "crossings": {shape.name: [crossings(t.positions) for t in shape.trajectories]

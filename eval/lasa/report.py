@@ -1,0 +1,145 @@
+"""The LASA report: report.md and report.html from results.json's sections, as blocks."""
+
+from __future__ import annotations
+
+import html
+
+import numpy as np
+
+from .figures import FIGURES, LABELS
+from .loso import METHODS, METRICS
+
+__all__ = ["report_blocks", "render_markdown", "render_html"]
+
+UNITS = {"velocity_rmse": "m/s", "velocity_relative": "÷ demo speed", "dtw": "m",
+         "swept_area": "m²", "displacement_l2": "÷ travel"}
+
+
+def _f(x):
+    return f"{x:.3g}"
+
+
+def _representability(section):
+    grids = section["grids"]
+    rows = []
+    for g, entry in grids.items():
+        grad = np.array([r["gradient"] for r in entry["shapes"].values()])
+        pol = np.array([r["policy"] for r in entry["shapes"].values()])
+        rows.append([f"{g}×{g}", str(entry["n_features"]), _f(np.median(grad)), _f(grad.max()),
+                     _f(np.median(pol)), _f(pol.max()), f"{entry['gram_bytes_per_demo']:,}"])
+    head = ["grid", "F", "gradient: median", "gradient: worst", "policy: median",
+            "policy: worst", "ΦᵀΦ bytes per demo"]
+    first = next(iter(grids))
+    per_shape = [[name, _f(grids[first]["shapes"][name]["gradient"]),
+                  _f(grids[first]["shapes"][name]["policy"]),
+                  *(_f(grids[g]["shapes"][name]["gradient"]) for g in list(grids)[1:]),
+                  str(sum(section["crossings"][name]))]
+                 for name in grids[first]["shapes"]]
+    head2 = ["shape", f"gradient {first}×{first}", f"policy {first}×{first}",
+             *(f"gradient {g}×{g}" for g in list(grids)[1:]), "self-crossings (7 demos)"]
+    return [("h2", "Can a gradient field of an RBF cost draw the shapes?"),
+            ("p", "Relative velocity error of one field per shape fitted on its own 7 "
+                  "demonstrations (1 = standing still)."),
+            ("table", head, rows), ("table", head2, per_shape)]
+
+
+def _per_shape(section):
+    rows = [[name, *(_f(np.mean(entry["flat"][m])) for m in METRICS),
+             _f(np.mean(entry["stand_still"]["dtw"]))] for name, entry in section.items()]
+    return [("h2", "Per shape: one potential from 6 demonstrations imitating the 7th"),
+            ("table", ["shape", *(f"flat: {m}" for m in METRICS), "stand still: dtw"], rows)]
+
+
+def _loso(section):
+    summary = section["summary"]
+    blocks = [("h2", "Leave one shape out: a shape seen once, primitives from the other 29")]
+    for metric in METRICS:
+        dist = summary[metric]["distribution"]
+        rows = [[LABELS[m], _f(dist[m]["mean"]), _f(dist[m]["median"]),
+                 f"{_f(dist[m]['q25'])}–{_f(dist[m]['q75'])}",
+                 f"{_f(dist[m]['min'])}–{_f(dist[m]['max'])}"] for m in METHODS]
+        comp = [[pair, f"{c['first_better']} / {c['second_better']}", _f(c["median_ratio"]),
+                 _f(c["ratio_of_means"]), _f(c["wilcoxon_p"])]
+                for pair, c in summary[metric]["comparisons"].items()]
+        blocks += [("h3", f"{metric.replace('_', ' ')} ({UNITS[metric]}), over "
+                          f"{len(section['rows'])} held-out shapes"),
+                   ("table", ["method", "mean", "median", "quartiles", "range"], rows),
+                   ("table", ["first / second", "shapes won (first / second)", "median ratio",
+                              "ratio of means", "Wilcoxon p"], comp)]
+    rows = [[row["shape"], str(row["k"]),
+             ", ".join(f"{k}={v:g}" for k, v in row["hyperparameters"]["full"].items()),
+             *(_f(np.mean(row["metrics"][m]["velocity_relative"])) for m in METHODS[:-1])]
+            for row in section["rows"]]
+    blocks += [("h3", "Per held-out shape: K and the full learner's setting (chosen on the "
+                      "other 29), and each method's relative velocity error"),
+               ("table", ["shape", "K", "full learner", *(LABELS[m] for m in METHODS[:-1])],
+                rows)]
+    return blocks
+
+
+def report_blocks(results, figures=(), videos=()):
+    """The report as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", head, rows), ("figure",
+    caption, path), ("video", caption, mp4, gif)."""
+    data = results["data"]
+    m = data["affine_map"]
+    blocks = [("h1", "ifc-bench: the LASA handwriting set"),
+              ("p", f"{data['n_shapes']} shapes × 7 human demonstrations ({data['source']}). "
+                    f"One map q = {m['scale']:.4g}·x + {m['offset']} puts the common target "
+                    f"at the box's centre; resampled at {m['dt']} s."),
+              *_representability(results["representability"]),
+              *_per_shape(results["per_shape"]), *_loso(results["leave_one_shape_out"])]
+    shared = results["shared_dictionary"]
+    blocks.append(("p", f"Shared primitives on all shapes: K = {shared['k']}, full learner "
+                        f"{shared['hyperparameters']['full']}."))
+    blocks += [("figure", FIGURES[name], name) for name in figures]
+    blocks += [("video", f"{stem}: the human (black) and the imitators from a start they "
+                         f"never saw", f"{stem}.mp4", f"{stem}.gif") for stem in videos]
+    return blocks
+
+
+def render_markdown(results, figures=(), videos=()):
+    """report.md."""
+    lines = []
+    for block in report_blocks(results, figures, videos):
+        kind = block[0]
+        if kind in ("h1", "h2", "h3"):
+            lines += ["#" * int(kind[1]) + " " + block[1], ""]
+        elif kind == "p":
+            lines += [block[1], ""]
+        elif kind == "table":
+            lines += ["| " + " | ".join(block[1]) + " |",
+                      "|" + " --- |" * len(block[1]),
+                      *("| " + " | ".join(row) + " |" for row in block[2]), ""]
+        elif kind == "figure":
+            lines += [f"![{block[1]}]({block[2]})", ""]
+        else:
+            lines += [f"[{block[1]}]({block[2]}) ([GIF]({block[3]}))", ""]
+    return "\n".join(lines)
+
+
+def render_html(results, figures=(), videos=()):
+    """report.html: one page, figures and videos by relative path."""
+    e = html.escape
+    body = []
+    for block in report_blocks(results, figures, videos):
+        kind = block[0]
+        if kind in ("h1", "h2", "h3", "p"):
+            body.append(f"<{kind}>{e(block[1])}</{kind}>")
+        elif kind == "table":
+            head = "".join(f"<th>{e(h)}</th>" for h in block[1])
+            rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>"
+                           for row in block[2])
+            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif kind == "figure":
+            body.append(f'<figure><img src="{e(block[2])}" alt="{e(block[1])}">'
+                        f"<figcaption>{e(block[1])}</figcaption></figure>")
+        else:
+            body.append(f'<figure><video src="{e(block[2])}" controls loop muted></video>'
+                        f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">GIF</a>)'
+                        "</figcaption></figure>")
+    style = ("body{font-family:sans-serif;max-width:70em;margin:auto}table{border-collapse:"
+             "collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}"
+             "img,video{max-width:100%}")
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>ifc-bench LASA report</title><style>{style}</style></head><body>\n"
+            + "\n".join(body) + "\n</body></html>\n")
