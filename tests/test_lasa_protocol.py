@@ -63,6 +63,11 @@ def test_the_held_out_shape_never_touches_the_choice(held_out, data):
     assert other["metrics"] != row["metrics"]
 
 
+def test_a_held_out_shape_out_of_range_is_named(data):
+    with pytest.raises(ValueError, match="index"):
+        held_out_shape(data, len(NAMES), OPTIONS)
+
+
 def test_the_same_seed_gives_the_same_bytes(held_out, data):
     again, _ = held_out_shape(data, 0, OPTIONS)
     assert json.dumps(again, sort_keys=True) == json.dumps(held_out[0], sort_keys=True)

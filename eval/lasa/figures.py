@@ -93,7 +93,7 @@ def _usage(usage, path):
 def _representability(section, path):
     grids = section["grids"]
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    keys = list(grids)
+    keys = sorted(grids, key=int)
     for offset, (kind, color) in enumerate((("gradient", "tab:red"), ("policy", "tab:green"))):
         values = [[row[kind] for row in grids[g]["shapes"].values()] for g in keys]
         ax.boxplot(values, positions=np.arange(len(keys)) * 3 + offset, widths=0.8,

@@ -92,6 +92,8 @@ def held_out_shape(data, index, options):
     per method and metric a (7, 6) list, seen s × its other demonstrations in order;
     ``arrays``: the reproductions when demonstration 0 is seen, and the coefficients.
     """
+    if not 0 <= index < len(data):
+        raise ValueError(f"index: expected a held-out shape in [0, {len(data)}), got {index}")
     train = [i for i in range(len(data)) if i != index]
     choice, (dictionary, prior) = choose(data, train, options)
     chosen = choice["hyperparameters"]

@@ -20,7 +20,7 @@ def _f(x):
 
 
 def _representability(section):
-    grids = section["grids"]
+    grids = {g: section["grids"][g] for g in sorted(section["grids"], key=int)}
     rows = []
     for g, entry in grids.items():
         grad = np.array([r["gradient"] for r in entry["shapes"].values()])
