@@ -14,7 +14,8 @@ from .files import DatasetError, atomic_write, read_npz
 from .schema import (Array, Value, check_arrays, expect_object, fail, position_range,
                      read_header)
 
-__all__ = ["SCHEMA_VERSION", "DatasetError", "DemoDataset", "save_dataset", "load_dataset"]
+__all__ = ["SCHEMA_VERSION", "DatasetError", "DemoDataset", "dataset_header", "save_dataset",
+           "load_dataset", "dataset_from_contents"]
 
 SCHEMA_VERSION = 1
 
@@ -85,10 +86,15 @@ class DemoDataset:
 _ARRAYS = ("positions", "commands", "limit", "clipped", "coefficients", "dictionary")
 
 
+def dataset_header(dataset: DemoDataset) -> dict:
+    """The JSON header of ``dataset``: schema version, λ, δt, features and meta."""
+    return {"schema_version": SCHEMA_VERSION, "lam": dataset.lam, "dt": dataset.dt,
+            "features": _jsonable(dataset.features), "meta": dataset.meta}
+
+
 def save_dataset(path, dataset: DemoDataset):
     """Write ``dataset`` to ``path`` (.npz): to a temporary file first, then renamed."""
-    header = {"schema_version": SCHEMA_VERSION, "lam": dataset.lam, "dt": dataset.dt,
-              "features": _jsonable(dataset.features), "meta": dataset.meta}
+    header = dataset_header(dataset)
     return atomic_write(path, lambda f: np.savez(
         f, header=np.array(json.dumps(header, sort_keys=True)),
         **{name: getattr(dataset, name) for name in _ARRAYS}))
@@ -97,7 +103,12 @@ def save_dataset(path, dataset: DemoDataset):
 def load_dataset(path) -> DemoDataset:
     """Read and validate a dataset written by ``save_dataset``; DatasetError says what is wrong."""
     path = Path(path)
-    contents = read_npz(path, "dataset", "ifc-bench record")
+    return dataset_from_contents(path, read_npz(path, "dataset", "ifc-bench record"))
+
+
+def dataset_from_contents(path, contents) -> DemoDataset:
+    """The DemoDataset of a demos.npz's entries (name → array: 'header' and the arrays),
+    validated; ``path`` names the source in every DatasetError (a file, or 'minari:NAME')."""
     header = read_header(path, contents, "dataset", SCHEMA_VERSION, "ifc-bench record")
     expect_object(path, "header", header, ("lam", "dt", "features", "meta"))
     lam = Value("number", above=0).check(path, "header.lam", header["lam"])
