@@ -39,15 +39,20 @@ def _config(args, n_atoms=Config.n_components) -> Config:
         if getattr(args, option) is not None:
             values[field] = getattr(args, option)
     config = Config(seed=args.seed, **values)
-    # K demonstrations to fit, and at least one held out to choose the hyperparameters.
-    if config.n_components >= config.n_train:
-        if args.n_components is None:   # K is the dictionary's
-            raise UsageError(f"--dictionary: {config.n_components} atoms, not fewer than the "
-                             f"N = {config.n_train} training demonstrations; expected K < N "
-                             f"(or pass --n-components)")
+    # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
+    # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.
+    if args.n_components is not None and config.n_components >= config.n_train:
         raise UsageError(f"--n-components: expected K < N = {config.n_train} training "
                          f"demonstrations (K to fit, one at least held out for validation), "
                          f"got {config.n_components}")
+    if n_atoms >= config.n_train:
+        if getattr(args, "dictionary", None) is not None:
+            raise UsageError(f"--dictionary: {n_atoms} atoms, not fewer than the N = "
+                             f"{config.n_train} training demonstrations; expected K < N (the "
+                             f"4.1 learner fits every atom from known coefficients)")
+        raise UsageError(f"--n-train: expected more than the demonstrator's K = {n_atoms} "
+                         f"atoms (the 4.1 learner fits every one from known coefficients, "
+                         f"one demonstration at least held out), got N = {config.n_train}")
     return config
 
 

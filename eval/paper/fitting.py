@@ -93,8 +93,9 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
     say = progress or (lambda message: None)
     features = train.make_features()
     response = response_of(train)
+    # the full learner fits K atoms, the 4.1 learner and the oracle the demonstrator's K_demo
     split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
-                             min_fit=config.n_components)
+                             min_fit=max(config.n_components, train.dictionary.shape[1]))
     fitted = []
     for level_index, noise in enumerate(config.noise_levels):
         positions = observed_train(train, noise, level_index, config.seed)
