@@ -19,6 +19,8 @@ from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, write_json_atomic
+from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
+                        load_demonstrations, require_minari)
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
@@ -96,7 +98,23 @@ def _needs_rendering(args) -> bool:
     return args.command == "video" or (args.command == "reproduce" and not args.no_videos)
 
 
+def _export(args):
+    """``export --minari NAME``: the demos.npz of --results or --dataset as a Minari dataset."""
+    require_minari()                     # before reading anything: say how to install it
+    check_dataset_id(args.minari, "--minari")
+    if str(args.dataset).startswith(PREFIX):
+        raise UsageError(f"--dataset: export reads a demos.npz file, got {args.dataset}, "
+                         f"which names a Minari dataset already")
+    dataset = load_dataset(args.dataset or (args.results or Path("results")) / "demos.npz")
+    progress = Progress(1)
+    target = export_minari(dataset, args.minari, force=args.force)
+    progress(f"exported {len(dataset)} demonstrations → Minari dataset {args.minari} ({target})")
+    progress.close()
+
+
 def _run(args):
+    if args.command == "export":
+        return _export(args)
     if _needs_rendering(args):
         require_rendering()  # before any work, not after the fits
     if args.command in SECTION_COMMANDS or args.command == "beyond":
@@ -123,7 +141,7 @@ def _run(args):
     check_writable(args.out, folder=args.command in ("evaluate", "reproduce"))
     dataset = demonstrator = None
     if args.command in ("fit", "evaluate"):
-        dataset = load_dataset(args.dataset)
+        dataset = load_demonstrations(args.dataset)   # demos.npz, or minari:NAME
         config = _config(args, dataset.dictionary.shape[1])
         _check_dataset_matches(dataset, config)
     else:  # record, reproduce: the dictionary is checked before any work
@@ -189,7 +207,7 @@ def main(argv=None):
         if args.command is None:
             raise UsageError(f"expected a command: one of {', '.join(commands)}")
         _run(args)
-    except (UsageError, DatasetError, OutputError) as exc:
+    except (UsageError, DatasetError, OutputError, MinariUnavailableError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
     except RenderingUnavailableError as exc:

@@ -104,7 +104,24 @@ def _dictionary_option(parser):
 
 def _dataset_option(parser):
     parser.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
-                        help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+                        help="the dataset 'ifc-bench record' wrote (default results/demos.npz), "
+                             "or minari:NAME for a local Minari dataset 'ifc-bench export' wrote")
+
+
+def _export_command(sub):
+    """``export --minari NAME``: a results folder's (or --dataset's) demos.npz as Minari's."""
+    p = sub.add_parser("export", help="export the demonstrations as a Minari dataset "
+                                      "(needs the minari extra)")
+    p.add_argument("--minari", required=True, metavar="NAME",
+                   help="the Minari dataset id to write, (namespace/)name-vN, under "
+                        "MINARI_DATASETS_PATH (default ~/.minari/datasets)")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--results", type=Path, metavar="DIR",
+                        help="a results folder whose demos.npz to export (default ./results)")
+    source.add_argument("--dataset", type=Path, metavar="PATH",
+                        help="a demos.npz to export (default results/demos.npz)")
+    p.add_argument("--force", action="store_true",
+                   help="replace a Minari dataset of that name (else refused)")
 
 
 def build_parser(version="unknown"):
@@ -140,6 +157,7 @@ def build_parser(version="unknown"):
                    help="the folder for results.json, samples.npz and the reports "
                         "(default ./results)")
     _config_options(p)
+    _export_command(sub)
     # One subcommand per registered section (its title is the help line), then all of them.
     for name, help_text in (*((command, SECTIONS[section].title)
                               for command, section in SECTION_COMMANDS.items()),
