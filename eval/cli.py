@@ -19,6 +19,7 @@ from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, write_json_atomic
+from .memory import memory_refusal
 from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
                         load_demonstrations, require_minari)
 from .models import load_models, save_models
@@ -152,6 +153,9 @@ def _run(args):
             demonstrator = _demonstrator(args, Config.lam, ctrl_range)
             config = _config(args, demonstrator.dictionary.shape[1])
             _scaling_note(demonstrator, ctrl_range)
+    refusal = memory_refusal(config)   # before the work, not a MemoryError deep in it
+    if refusal is not None:
+        raise UsageError(refusal)
     if args.command == "record":
         progress = Progress(1)
         claim(args.out.parent)

@@ -1,0 +1,94 @@
+"""The memory a run needs, estimated from its Config, against what the machine has available.
+
+A run's peak resident memory is the interpreter with its libraries, plus the arrays that
+grow with the training set and with the evaluation. The largest is eq. 2's design of every
+demonstration, J(q_t) for all N × T transitions (F × S floats each, with its intermediate
+copies) while the sufficient statistics are formed (``ifc.regression.demo_stats``); 4.2
+does the same for the one demonstration of each of its M tasks. The rollouts from new starts
+keep only positions (M × (1 + n_new_starts) × T × 2 floats), and the noise levels and K add
+arrays of N × K² or fewer floats: the base covers them at the sizes the options allow.
+Measured (peak RSS, ``ru_maxrss``; the machine loaded): demo_stats alone takes 1.28 kB per
+transition at N × T from 2 × 10⁴ to 10⁶; ``reproduce --quick --no-videos --noise 0`` peaked at
+207 MB (the base, set from it) and at N = T = 400 at 390 MB, against 420 MB estimated (1.08×).
+The videos' rendering is not in the estimate.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .config import Config
+
+__all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "estimate_bytes",
+           "available_bytes", "memory_refusal", "format_bytes"]
+
+BASE = 200 * 2**20
+"""The interpreter, numpy, scipy, MuJoCo, matplotlib and a run's small arrays, in bytes."""
+PER_TRAIN_TRANSITION = 1_400
+"""Bytes per training transition (N × T): J(q) (F × S = 50 floats) and its copies."""
+PER_TEST_TRANSITION = 1_400
+"""Bytes per transition of 4.2's demonstrations (M × T), as the training ones."""
+
+
+def estimate_bytes(config: Config) -> int:
+    """The estimated peak resident memory of a run of ``config``, in bytes."""
+    train = config.n_train * config.n_steps
+    test = config.n_test * config.n_steps
+    return int(BASE + PER_TRAIN_TRANSITION * train + PER_TEST_TRANSITION * test)
+
+
+def _cgroup_room():
+    """Bytes the process's cgroup (v2) may still use; None without a limit."""
+    try:
+        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        used = Path("/sys/fs/cgroup/memory.current").read_text().strip()
+    except OSError:
+        return None
+    if limit == "max":
+        return None
+    try:
+        return max(int(limit) - int(used), 0)
+    except ValueError:
+        return None
+
+
+def available_bytes():
+    """Memory available to a new run, in bytes: /proc/meminfo's MemAvailable (else the free
+    physical pages), less a cgroup limit's headroom if smaller; None if unknown."""
+    available = None
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                available = int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    if available is None:
+        try:
+            available = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        except (ValueError, OSError, AttributeError):
+            return None
+    room = _cgroup_room()
+    return available if room is None else min(available, room)
+
+
+def format_bytes(n) -> str:
+    """``n`` bytes in words, e.g. '1.3 GB' (powers of 1024)."""
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if abs(n) < 1024 or unit == "PB":
+            return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
+        n /= 1024
+    return f"{n:.3g} PB"
+
+
+def memory_refusal(config: Config, available=None):
+    """The one-line reason to refuse a run of ``config`` whose estimate exceeds the
+    ``available`` bytes (default ``available_bytes()``), or None when it fits."""
+    available = available_bytes() if available is None else available
+    need = estimate_bytes(config)
+    if available is None or need <= available:
+        return None
+    return (f"--n-train {config.n_train} --n-steps {config.n_steps} --n-test {config.n_test}: "
+            f"the run needs about {format_bytes(need)} of memory (estimated from N × T and "
+            f"M × T), and {format_bytes(available)} is available; "
+            f"expected a smaller --n-train, --n-steps or --n-test")
