@@ -203,8 +203,11 @@ def load_minari(name) -> DemoDataset:
                    "'ifc-bench export' writes", "none" if stored is None else repr(stored)[:60])
     contents = _stack(source, list(loaded.iterate_episodes()))
     contents["header"] = np.array(stored["header"])
-    contents["dictionary"] = np.array(stored["dictionary"])
-    if contents["dictionary"].dtype == object:
+    try:
+        contents["dictionary"] = np.array(stored["dictionary"])
+    except ValueError:      # ragged rows
+        contents["dictionary"] = None
+    if contents["dictionary"] is None or contents["dictionary"].dtype == object:
         raise fail(source, f"metadata.{HEADER_KEY}.dictionary", "a list of equal-length rows",
                    "ragged rows")
     dataset = dataset_from_contents(source, contents)

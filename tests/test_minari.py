@@ -193,6 +193,8 @@ def _tamper_episode(folder, episode, key, change):
      f"metadata.{HEADER_KEY}: expected the demos.npz header"),
     (lambda d: _tamper_metadata(d, lambda m: m[HEADER_KEY].update(dictionary=[[1.0]])),
      "dictionary: expected shape (25, any), got (1, 1)"),
+    (lambda d: _tamper_metadata(d, lambda m: m[HEADER_KEY].update(dictionary=[[1.0], []])),
+     f"metadata.{HEADER_KEY}.dictionary: expected a list of equal-length rows"),
     (lambda d: _tamper_episode(d, 3, "observations", lambda v: v * 1e30),
      "positions: expected values in"),
     (lambda d: _tamper_episode(d, 2, "observations", lambda v: v[:-1]),
