@@ -22,6 +22,9 @@ from .files import DatasetError, write_json_atomic
 from .lasa.command import messages as lasa_messages
 from .lasa.command import run_lasa
 from .lasa.data import LasaUnavailableError
+from .memory import memory_refusal
+from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
+                        load_demonstrations, require_minari)
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
@@ -42,15 +45,20 @@ def _config(args, n_atoms=Config.n_components) -> Config:
         if getattr(args, option) is not None:
             values[field] = getattr(args, option)
     config = Config(seed=args.seed, **values)
-    # K demonstrations to fit, and at least one held out to choose the hyperparameters.
-    if config.n_components >= config.n_train:
-        if args.n_components is None:   # K is the dictionary's
-            raise UsageError(f"--dictionary: {config.n_components} atoms, not fewer than the "
-                             f"N = {config.n_train} training demonstrations; expected K < N "
-                             f"(or pass --n-components)")
+    # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
+    # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.
+    if args.n_components is not None and config.n_components >= config.n_train:
         raise UsageError(f"--n-components: expected K < N = {config.n_train} training "
                          f"demonstrations (K to fit, one at least held out for validation), "
                          f"got {config.n_components}")
+    if n_atoms >= config.n_train:
+        if getattr(args, "dictionary", None) is not None:
+            raise UsageError(f"--dictionary: {n_atoms} atoms, not fewer than the N = "
+                             f"{config.n_train} training demonstrations; expected K < N (the "
+                             f"4.1 learner fits every atom from known coefficients)")
+        raise UsageError(f"--n-train: expected more than the demonstrator's K = {n_atoms} "
+                         f"atoms (the 4.1 learner fits every one from known coefficients, "
+                         f"one demonstration at least held out), got N = {config.n_train}")
     return config
 
 
@@ -95,7 +103,23 @@ def _needs_rendering(args) -> bool:
                                        and not args.no_videos)
 
 
+def _export(args):
+    """``export --minari NAME``: the demos.npz of --results or --dataset as a Minari dataset."""
+    require_minari()                     # before reading anything: say how to install it
+    check_dataset_id(args.minari, "--minari")
+    if str(args.dataset).startswith(PREFIX):
+        raise UsageError(f"--dataset: export reads a demos.npz file, got {args.dataset}, "
+                         f"which names a Minari dataset already")
+    dataset = load_dataset(args.dataset or (args.results or Path("results")) / "demos.npz")
+    progress = Progress(1)
+    target = export_minari(dataset, args.minari, force=args.force)
+    progress(f"exported {len(dataset)} demonstrations → Minari dataset {args.minari} ({target})")
+    progress.close()
+
+
 def _run(args):
+    if args.command == "export":
+        return _export(args)
     if _needs_rendering(args):
         require_rendering()  # before any work, not after the fits
     if args.command == "lasa":
@@ -128,7 +152,7 @@ def _run(args):
     check_writable(args.out, folder=args.command in ("evaluate", "reproduce"))
     dataset = demonstrator = None
     if args.command in ("fit", "evaluate"):
-        dataset = load_dataset(args.dataset)
+        dataset = load_demonstrations(args.dataset)   # demos.npz, or minari:NAME
         config = _config(args, dataset.dictionary.shape[1])
         _check_dataset_matches(dataset, config)
     else:  # record, reproduce: the dictionary is checked before any work
@@ -139,6 +163,9 @@ def _run(args):
             demonstrator = _demonstrator(args, Config.lam, ctrl_range)
             config = _config(args, demonstrator.dictionary.shape[1])
             _scaling_note(demonstrator, ctrl_range)
+    refusal = memory_refusal(config)   # before the work, not a MemoryError deep in it
+    if refusal is not None:
+        raise UsageError(refusal)
     if args.command == "record":
         progress = Progress(1)
         claim(args.out.parent)
@@ -194,7 +221,8 @@ def main(argv=None):
         if args.command is None:
             raise UsageError(f"expected a command: one of {', '.join(commands)}")
         _run(args)
-    except (UsageError, DatasetError, OutputError, LasaUnavailableError) as exc:
+    except (UsageError, DatasetError, OutputError, LasaUnavailableError,
+            MinariUnavailableError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
     except RenderingUnavailableError as exc:

@@ -104,7 +104,24 @@ def _dictionary_option(parser):
 
 def _dataset_option(parser):
     parser.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
-                        help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
+                        help="the dataset 'ifc-bench record' wrote (default results/demos.npz), "
+                             "or minari:NAME for a local Minari dataset 'ifc-bench export' wrote")
+
+
+def _export_command(sub):
+    """``export --minari NAME``: a results folder's (or --dataset's) demos.npz as Minari's."""
+    p = sub.add_parser("export", help="export the demonstrations as a Minari dataset "
+                                      "(needs the minari extra)")
+    p.add_argument("--minari", required=True, metavar="NAME",
+                   help="the Minari dataset id to write, (namespace/)name-vN, under "
+                        "MINARI_DATASETS_PATH (default ~/.minari/datasets)")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--results", type=Path, metavar="DIR",
+                        help="a results folder whose demos.npz to export (default ./results)")
+    source.add_argument("--dataset", type=Path, metavar="PATH",
+                        help="a demos.npz to export (default results/demos.npz)")
+    p.add_argument("--force", action="store_true",
+                   help="replace a Minari dataset of that name (else refused)")
 
 
 def build_parser(version="unknown"):
@@ -150,7 +167,8 @@ def build_parser(version="unknown"):
     p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
     p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                    help="random seed (default 0); the same seed gives the same results.json")
-    p.add_argument("--quick", action="store_true", help="six shapes, K in {2, 3}: for tests")
+    p.add_argument("--quick", action="store_true", help="four shapes, K in {2, 3}: for tests")
+    _export_command(sub)
     # One subcommand per registered section (its title is the help line), then all of them.
     for name, help_text in (*((command, SECTIONS[section].title)
                               for command, section in SECTION_COMMANDS.items()),
