@@ -20,6 +20,7 @@ TRAIL_COLORS = ((0.85, 0.20, 0.15), (0.12, 0.47, 0.71), (0.17, 0.63, 0.17),
                 (0.58, 0.40, 0.74), (1.00, 0.50, 0.05), (0.09, 0.75, 0.81),
                 (0.89, 0.47, 0.76), (0.55, 0.34, 0.29))
 """Default mass and trail colours (RGB in [0, 1]), in order: the demonstrator first."""
+_MASS_STEP = 1e-3  # metres between the drawn heights of successive masses
 
 
 def _as_rgba(color) -> np.ndarray:
@@ -42,7 +43,8 @@ def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None =
     """Replay several trajectories together, one mass each: yields frames lazily, one per step.
 
     Kinematic replay (qpos set, ``mj_forward``, render) in one model with a mass per
-    trajectory, so the demonstrator and its imitators can be compared in one video.
+    trajectory, so the demonstrator and its imitators can be compared in one video. Where
+    masses or trails coincide, the later trajectory's is drawn on top.
 
     Parameters
     ----------
@@ -89,6 +91,10 @@ def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None =
             model.mat_rgba[material] = rgba[k]
         else:
             model.geom_rgba[geom] = rgba[k]
+        # Each mass a little above the one before (invisible from above): coinciding masses
+        # then never tie in depth, so the later one is drawn, not a z-fought mix of both.
+        model.geom_pos[geom, 2] += k * _MASS_STEP
+        model.geom_sameframe[geom] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE  # else pos is ignored
     scene = SceneRenderer(model, width=width, height=height, visual=visual, camera=camera)
     if beta is not None or cost_grid is not None:
         if beta is not None:
@@ -111,7 +117,7 @@ def _replay(scene, model, index, paths, rgba, trails):
     """The frames of render_overlay, one per step, closing the GL context at the end."""
     data = mujoco.MjData(model)
     n_frames = max(len(p) for p in paths)
-    trail_rgba = [np.append(c[:3] * 0.8, np.float32(0.9)).astype(np.float32) for c in rgba]
+    trail_rgba = [np.append(c[:3] * 0.8, np.float32(1.0)).astype(np.float32) for c in rgba]
     try:
         for t in range(n_frames):
             steps = [min(t, len(p) - 1) for p in paths]

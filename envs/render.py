@@ -19,7 +19,7 @@ import numpy as np
 from .checks import check_count
 from .gl import gl_status, rendering_unavailable  # noqa: F401 - conftest imports gl_status here
 
-__all__ = ["PRESETS", "SceneRenderer", "pixel_of"]
+__all__ = ["PRESETS", "SceneRenderer", "floor_colors", "pixel_of"]
 
 PRESETS = {
     # bulk video: no shadows, reflections, skybox or multisampling
@@ -33,14 +33,17 @@ PRESETS = {
 }
 """Visual presets: the model's offscreen multisampling and the scene's render flags."""
 
-COLORMAP = "Greys"
-"""Heat-map colormap: light for low cost, dark for high cost, as in the paper's Fig. 1; grey so
-that the coloured masses and trails stand out."""
-_COLORMAP_SPAN = (0.0, 0.8)  # part of the colormap used: the darkest grey stays lighter than black
+COLORMAP = "RdBu_r"
+"""Heat-map colormap, the figures' own: blue for low cost, red for high, white at f = 0, scaled
+symmetrically to the largest |f| (as the figures' ``vmin=-vmax``)."""
+FLOOR_TINT = 0.45
+"""Fraction of the colormap's colour kept on the floor (the rest is white): a paler map, so that
+the coloured masses and trails stand out on it."""
 
 FLOOR = "floor"
 """Name of the floor geom, material and texture in the MJCF."""
 _TRAIL_Z = 0.002  # trails float just above the floor
+_TRAIL_STEP = 2e-4  # and each trail above the one before: no depth ties, no z-fighting
 
 
 def pixel_of(q, width: int, height: int) -> np.ndarray:
@@ -65,14 +68,20 @@ def _resample(grid, height, width):
     return top * (1 - fr) + bottom * fr
 
 
-def _colorize(values):
-    """Map values (H, W) to RGB uint8 (H, W, 3), min → light, max → dark."""
+def floor_colors(n: int = 256) -> np.ndarray:
+    """The floor's colour scale, lowest cost first: (n, 3) float RGB in [0, 1]."""
     from matplotlib import colormaps  # here: matplotlib is slow to import; heat maps only
 
-    lut = colormaps[COLORMAP](np.linspace(*_COLORMAP_SPAN, 256))[:, :3] * 255
-    lo, hi = float(values.min()), float(values.max())
-    scaled = np.zeros(values.shape) if hi <= lo else (values - lo) / (hi - lo)
-    return lut.round().astype(np.uint8)[np.clip((scaled * 255).round().astype(int), 0, 255)]
+    rgb = colormaps[COLORMAP](np.linspace(0.0, 1.0, n))[:, :3]
+    return 1.0 - FLOOR_TINT * (1.0 - rgb)
+
+
+def _colorize(values):
+    """Map values (H, W) to RGB uint8 (H, W, 3): −max|f| → blue, 0 → white, +max|f| → red."""
+    lut = (floor_colors() * 255).round().astype(np.uint8)
+    vmax = float(np.abs(values).max())
+    scaled = np.full(values.shape, 0.5) if vmax == 0 else 0.5 + 0.5 * values / vmax
+    return lut[np.clip((scaled * 255).round().astype(int), 0, 255)]
 
 
 class SceneRenderer:
@@ -168,7 +177,8 @@ class SceneRenderer:
         return self._renderer
 
     def render(self, data, trails: Sequence[tuple[np.ndarray, np.ndarray]] = ()) -> np.ndarray:
-        """One frame (height, width, 3) uint8 of ``data``, with trails [(points (n, 2), rgba)]."""
+        """One frame (height, width, 3) uint8 of ``data``, with trails [(points (n, 2), rgba)],
+        each drawn just above the one before it."""
         n_segments = sum(max(len(points) - 1, 0) for points, _ in trails)
         renderer = self._ensure(n_segments)
         if self._uploaded != self._cost_version:
@@ -186,8 +196,8 @@ class SceneRenderer:
         for flag, value in PRESETS[self.visual]["flags"].items():
             scene.flags[flag] = value
         width = 2.5 * self.height / 480
-        for points, rgba in trails:
-            _add_polyline(scene, points, rgba, width)
+        for k, (points, rgba) in enumerate(trails):
+            _add_polyline(scene, points, rgba, width, _TRAIL_Z + k * _TRAIL_STEP)
         return renderer.render()
 
     def close(self) -> None:
@@ -201,18 +211,32 @@ _ORIGIN = np.zeros(3)
 _IDENTITY = np.eye(3).reshape(-1)
 
 
-def _add_polyline(scene, points, rgba, width):
-    """Append line segments through points (n, 2) at trail height to the scene."""
+def _init_decor(geom):
+    """Set the fields mjv_initGeom leaves as they were: a decoration, of no model object.
+
+    The scene's geom buffer is reused memory, and mjr_render reads ``objtype`` (for a
+    mjOBJ_GEOM it takes ``modelrbound`` as the radius that orders transparent geoms), so a
+    stale value there changed which coinciding trail was drawn on top (issue 11 §3).
+    """
+    geom.objtype = mujoco.mjtObj.mjOBJ_UNKNOWN
+    geom.objid = -1
+    geom.category = mujoco.mjtCatBit.mjCAT_DECOR
+    geom.segid = -1
+
+
+def _add_polyline(scene, points, rgba, width, z):
+    """Append line segments through points (n, 2) at height z to the scene."""
     points = np.asarray(points, dtype=float)
     if len(points) < 2:
         return
     xyz = np.empty((len(points), 3))
     xyz[:, :2] = points
-    xyz[:, 2] = _TRAIL_Z
+    xyz[:, 2] = z
     line = mujoco.mjtGeom.mjGEOM_LINE
     start = scene.ngeom
     for k in range(len(points) - 1):
         geom = scene.geoms[start + k]
         mujoco.mjv_initGeom(geom, line, _ORIGIN, _ORIGIN, _IDENTITY, rgba)
+        _init_decor(geom)
         mujoco.mjv_connector(geom, line, width, xyz[k], xyz[k + 1])
     scene.ngeom = start + len(points) - 1

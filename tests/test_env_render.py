@@ -65,16 +65,17 @@ def test_trail_is_drawn_behind_the_moving_mass(gl):
                   - before[row - 2:row + 3, col].astype(int)).max() > 60
 
 
-def test_heat_map_is_light_where_the_cost_is_low(gl):
+def test_heat_map_is_blue_where_the_cost_is_low_and_red_where_high(gl):
+    """The figures' convention (RdBu_r): blue low, red high."""
     env = SliderEnv(render_mode="rgb_array", width=SIZE, height=SIZE)
     beta = np.zeros(25)
     beta[0] = -5.0   # a well at (0, 0): low cost bottom-left
     beta[-1] = 5.0   # a hill at (1, 1): high cost top-right
     env.reset(options={"qpos": [0.5, 0.5], "beta": beta})
     frame = env.render().astype(float)
-    low = frame[-8:, :8].mean()
-    high = frame[:8, -8:].mean()
-    assert low > high + 100
+    low = frame[-8:, :8].reshape(-1, 3).mean(axis=0)     # bottom-left, (R, G, B)
+    high = frame[:8, -8:].reshape(-1, 3).mean(axis=0)    # top-right
+    assert low[2] > low[0] + 30 and high[0] > high[2] + 30
     env.reset(options={"beta": None})
     plain = env.render().astype(float)
     assert abs(plain[-8:, :8].mean() - plain[:8, -8:].mean()) < 20
