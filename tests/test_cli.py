@@ -138,14 +138,14 @@ def test_a_failed_reproduce_leaves_the_old_results(quick_results, tmp_path, monk
 def test_figures_and_video_subcommands_redraw_from_saved_results(quick_results, tmp_path):
     out = tmp_path / "results"
     shutil.copytree(quick_results, out)
-    for path in [*out.glob("fig*.png"), *out.glob("*.mp4"), *out.glob("*.gif"),
+    for path in [*out.glob("fig*.png"), *out.glob("*.mp4"), *out.glob("task*.png"),
                  out / "report.html"]:
         path.unlink()
     assert run("figures", "--results", str(out)).returncode == 0
     assert len(list(out.glob("fig*.png"))) == 4 and "<video" not in (out / "report.html").read_text()
     result = run("video", "--results", str(out), "--max-videos", "2")
     assert result.returncode == 0, result.stderr
-    assert len(list(out.glob("*.mp4"))) == 2 and len(list(out.glob("*.gif"))) == 2
+    assert len(list(out.glob("*.mp4"))) == 2 and len(list(out.glob("task*.png"))) == 2
     assert (out / "report.html").read_text().count("<video") == 2
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from ifc_bench.eval.report import FIGURES
+from ifc_bench.eval.report.frame_panel import PANEL_WIDTH
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome"))
                  if p), None)
@@ -52,9 +53,10 @@ def test_videos_have_the_frames_and_size(quick_results):
         meta = reader.get_meta_data()
         reader.close()
         assert count == frames, mp4.name
-        assert tuple(meta["size"]) == (480, 480)
-        gif = imageio.mimread(mp4.with_suffix(".gif"))
-        assert len(gif) == (frames + 1) // 2 and gif[0].shape[:2] == (240, 240)
+        assert tuple(meta["size"]) == (480 + PANEL_WIDTH, 480)   # the scene, then the panel
+        poster = imageio.imread(mp4.with_suffix(".png"))
+        assert poster.shape == (480, 480 + PANEL_WIDTH, 3), mp4.name
+    assert not list(quick_results.glob("*.gif"))   # posters, not GIF previews
 
 
 def test_report_references_only_existing_files(quick_results):
@@ -118,3 +120,14 @@ def test_report_opens_in_headless_chromium(quick_results, tmp_path):
     n_frames = json.loads((quick_results / "results.json").read_text())["config"]["n_steps"] + 1
     for video in result["videos"]:
         assert video["duration"] == pytest.approx(n_frames / 50, rel=0.1), video
+
+
+def test_same_results_give_byte_identical_videos_and_posters(quick_results, tmp_path):
+    """Rendered again, in this process (after other work, on reused memory), the first
+    video and its poster come out byte for byte as ``reproduce`` wrote them."""
+    from ifc_bench.eval.report import make_videos
+
+    made = make_videos(quick_results, tmp_path, max_videos=1)
+    assert [p.name for p in made] == ["task0_same_start.mp4", "task0_same_start.png"]
+    for path in made:
+        assert path.read_bytes() == (quick_results / path.name).read_bytes(), path.name

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
+
+from PIL import Image
 
 from ifc_bench.envs import render_overlay, write_video
 
+from ..files import atomic_write
 from ..paper import METHODS
 from ..plotting import METHOD_LABELS
+from .frame_panel import FramePanel
 from .results_dir import ResultsDir
 
 __all__ = ["VIDEO_COLORS", "video_names", "make_videos"]
@@ -22,32 +27,38 @@ VIDEO_COLORS = {"demonstrator": ("black", (0.05, 0.05, 0.05)),
 """Agent → (colour name, RGB) of its mass and trail: matplotlib's tab palette, and black for
 the demonstrator."""
 
-_LEGEND = ", ".join(f"{METHOD_LABELS.get(agent, agent)} ({name})"
-                    for agent, (name, _) in VIDEO_COLORS.items())
+_WHERE = {"same_start": "the demonstrator's start", "new_start": "a new start"}
 
 
 def video_names(n_tasks):
     """(stem, task, start kind, title) of every video, in order: same starts, then new ones."""
-    names = []
-    for kind, where in (("same_start", "the demonstrator's start"), ("new_start", "a new start")):
-        names += [(f"task{j}_{kind}", j, kind, f"Example task {j + 1} from {where}: {_LEGEND}")
-                  for j in range(n_tasks)]
-    return names
+    return [(f"task{j}_{kind}", j, kind, f"Example task {j + 1} from {where}")
+            for kind, where in _WHERE.items() for j in range(n_tasks)]
 
 
 def existing_videos(out, n_tasks):
-    """(title, mp4 name, gif name) of the videos present in ``out``."""
+    """(title, mp4 name, poster png name) of the videos present in ``out``."""
     out = Path(out)
-    return [(title, f"{stem}.mp4", f"{stem}.gif") for stem, _, _, title in video_names(n_tasks)
-            if (out / f"{stem}.mp4").is_file() and (out / f"{stem}.gif").is_file()]
+    return [(title, f"{stem}.mp4", f"{stem}.png") for stem, _, _, title in video_names(n_tasks)
+            if (out / f"{stem}.mp4").is_file() and (out / f"{stem}.png").is_file()]
+
+
+def _write_png(path, frame):
+    """A frame as a PNG, written atomically (Pillow writes no timestamp: same frame, same bytes)."""
+    buffer = io.BytesIO()
+    Image.fromarray(frame).save(buffer, format="PNG", optimize=True)
+    atomic_write(path, lambda f: f.write(buffer.getvalue()))
 
 
 def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=480,
                 visual="fast"):
-    """Render up to ``max_videos`` overlay videos (MP4, and a half-size GIF preview each).
+    """Render up to ``max_videos`` overlay videos, an MP4 and a still PNG poster (its last
+    frame) each.
 
-    Each shows the true cost map on the floor, the demonstrator's mass (black) and each
-    method's mass in its colour, with trails, from the same start.
+    Each frame shows the true cost map on the floor (the figures' colours: blue low, red
+    high), each method's mass and trail in its colour, the demonstrator's trail in black
+    and its mass as a black ring, both on top, and beside it a panel with the title, the
+    time and the legend.
 
     Returns the list of paths written.
     """
@@ -55,25 +66,35 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
     out = Path(out_dir) if out_dir is not None else res.path
     out.mkdir(parents=True, exist_ok=True)
     n_tasks = len(res.example("beta"))
-    fps = round(1.0 / res.dataset.dt)
-    agents = ["demonstrator", *METHODS]
-    colors = [VIDEO_COLORS[a][1] for a in agents]
+    dt = res.dataset.dt
+    # The demonstrator last, so that its trail is drawn over the imitators'; its mass is
+    # invisible (alpha 0): the ring marks it, and would hide no imitator's mass.
+    agents = [*METHODS, "demonstrator"]
+    colors = [VIDEO_COLORS[a][1] for a in METHODS] + [(*VIDEO_COLORS["demonstrator"][1], 0.0)]
+    entries = [("demonstrator", VIDEO_COLORS["demonstrator"][1])] + [(METHOD_LABELS[a], VIDEO_COLORS[a][1])
+                                               for a in METHODS]
     made = []
     for stem, task, kind, _ in video_names(n_tasks)[:max_videos]:
         if kind == "same_start":
             paths = [res.example(a, "same_start")[task] for a in agents]
         else:
             paths = [res.example(a, "new_start")[task][0] for a in agents]
-        beta = res.example("beta")[task]
-        mp4 = out / f"{stem}.mp4"
-        write_video(mp4, render_overlay(paths, colors, beta=beta,
-                                        features=res.features, width=width, height=height,
-                                        visual=visual), fps=fps)
-        # The GIF preview: half size, every other frame.
-        frames = render_overlay([p[::2] for p in paths], colors, beta=beta,
-                                features=res.features, width=width // 4 * 2,
-                                height=height // 4 * 2, visual=visual)
-        write_video(out / f"{stem}.gif", frames, fps=max(1, fps // 2))
-        made += [mp4, out / f"{stem}.gif"]
-    return made
+        n_frames = max(len(p) for p in paths)
+        panel = FramePanel([f"Example task {task + 1}", f"from {_WHERE[kind]}"], entries,
+                           dt=dt, n_frames=n_frames, height=height)
+        scenes = render_overlay(paths, colors, beta=res.example("beta")[task],
+                                features=res.features, width=width, height=height,
+                                visual=visual)
+        last = []
 
+        def frames(scenes=scenes, demonstrator=paths[-1], panel=panel, last=last):
+            for t, scene in enumerate(scenes):
+                frame = panel.compose(scene, t, demonstrator[min(t, len(demonstrator) - 1)])
+                last[:] = [frame]
+                yield frame
+
+        mp4 = out / f"{stem}.mp4"
+        write_video(mp4, frames(), fps=round(1.0 / dt))
+        _write_png(out / f"{stem}.png", last[0])
+        made += [mp4, out / f"{stem}.png"]
+    return made
