@@ -143,34 +143,55 @@ def figure_imitators(res: ResultsDir, path, task=0):
     save_figure(fig, path)
 
 
+_FLOOR = 1e-6
+"""Errors below this are drawn at it on Figure 4's log axes (exact imitations score 0); each
+panel says how many."""
+_METRICS = {"rel_l2": ("rel L2, the paper's error", "‖q − q̂‖ / ‖q‖"),
+            "disp_l2": ("disp L2, relative to the distance travelled", "‖q − q̂‖ / ‖q − q₀‖")}
+_STARTS = {"same_start": ("tab:blue", "from the demonstrator's start"),
+           "new_start": ("tab:red", "from new starts")}
+
+
 def figure_errors(res: ResultsDir, path):
     """Experiment 4.2's error distributions: methods × same/new start × noise level."""
+    from matplotlib.patches import Patch  # here: as plotting imports matplotlib lazily
+
     levels = res.results["levels"]
-    fig, axes = plt.subplots(2, len(levels), figsize=(7 * len(levels), 7.5),
-                             squeeze=False, constrained_layout=True)
-    for c, level in enumerate(levels):
-        for r, metric in enumerate(("rel_l2", "disp_l2")):
+    fig, axes = plt.subplots(2, len(levels), figsize=(6 * len(levels), 8.2), squeeze=False,
+                             sharey="row", constrained_layout=True)
+    for r, (metric, (name, formula)) in enumerate(_METRICS.items()):
+        for c, level in enumerate(levels):
             ax = axes[r, c]
-            data, labels, colors = [], [], []
+            data, positions, colors, clipped, total = [], [], [], 0, 0
             for m, method in enumerate(METHODS):
-                for start, color in (("same_start", "tab:blue"), ("new_start", "tab:red")):
+                for s, (start, (color, _)) in enumerate(_STARTS.items()):
                     values = res.samples[error_key(c, "4.2", method, start, metric=metric)]
-                    data.append(np.clip(values[np.isfinite(values)], 1e-6, None))
-                    labels.append(f"{METHOD_LABELS[method]}\n{start.replace('_', ' ')}")
+                    values = values[np.isfinite(values)]
+                    clipped += int(np.sum(values < _FLOOR))
+                    total += values.size
+                    data.append(np.maximum(values, _FLOOR))
+                    positions.append(3 * m + s)
                     colors.append(color)
-            box = ax.boxplot(data, patch_artist=True, showfliers=True, widths=0.6,
-                             flierprops={"markersize": 2})
+            box = ax.boxplot(data, positions=positions, patch_artist=True, showfliers=True,
+                             widths=0.8, flierprops={"markersize": 2})
             for patch, color in zip(box["boxes"], colors):
                 patch.set_facecolor(color)
                 patch.set_alpha(0.5)
             ax.set_yscale("log")
-            ax.set_xticks(range(1, len(labels) + 1), labels, rotation=60, ha="right",
-                          fontsize=7)
-            ax.set_ylabel({"rel_l2": "‖q − q̂‖ / ‖q‖", "disp_l2": "‖q − q̂‖ / ‖q − q₀‖"}[metric])
-            ax.set_title(f"observation noise σ = {level['noise']:g}", fontsize=10)
+            ax.axhline(_FLOOR, color="0.4", lw=0.8, ls="--")
+            ax.set_xticks([3 * m + 0.5 for m in range(len(METHODS))],
+                          [METHOD_LABELS[m] for m in METHODS], rotation=30, ha="right",
+                          fontsize=8)
+            ax.set_title(f"{name}; observation noise σ = {level['noise']:g}\n{clipped} of "
+                         f"{total} errors below {_FLOOR:g}, drawn at it (dashed)", fontsize=9)
+            if c == 0:
+                ax.set_ylabel(formula)
             ax.grid(axis="y", alpha=0.3)
-    fig.suptitle("Experiment 4.2: imitation error per trajectory (blue: demonstrator's "
-                 "start, red: new starts)", fontsize=11)
+    handles = [Patch(facecolor=color, alpha=0.5, label=label)
+               for color, label in _STARTS.values()]
+    fig.legend(handles=handles, loc="outside upper right", ncol=2, fontsize=9)
+    fig.suptitle("Experiment 4.2: imitation error per trajectory (log scale, y shared along "
+                 "each row)", fontsize=11)
     save_figure(fig, path)
 
 
