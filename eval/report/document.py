@@ -6,6 +6,7 @@ Both are rendered from one list of blocks, so they always say the same thing.
 from __future__ import annotations
 
 import html
+import math
 
 from ..beyond import SECTIONS, summary_lines
 from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
@@ -34,10 +35,38 @@ def _chosen(exp42):
             rows)
 
 
+_REFERENCES = ("oracle", STAND_STILL)
+"""Rows shown for reference and never marked best: the demonstrator's own atoms, and stillness."""
+
+
+class _Best(str):
+    """A table cell marked as its column's best (bold in both renderings)."""
+
+
 def _fmt(value):
+    """The reports' one number format: 3 significant digits, trailing zeros kept; scientific
+    (1.23e-05) below 0.001 and from 10,000 up."""
     if value is None:
         return "n/a"
-    return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
+    if value == 0:
+        return "0"
+    value = float(f"{value:.3g}")
+    if not 1e-3 <= abs(value) < 1e4:
+        return f"{value:.2e}"
+    return f"{value:.{max(0, 2 - math.floor(math.log10(abs(value))))}f}"
+
+
+def _mark_best(rows, names):
+    """Bold, in every column but the first, the lowest mean among the rows that are not
+    references; rows tied at the printed precision are all marked."""
+    for col in range(1, len(rows[0])):
+        means = {i: float(rows[i][col].split()[0]) for i, name in enumerate(names)
+                 if name not in _REFERENCES and rows[i][col] != "n/a"}
+        best = min(means.values(), default=None)
+        for i, mean in means.items():
+            if mean == best:
+                rows[i][col] = _Best(rows[i][col])
+    return rows
 
 
 def _cell(summary, prefix):
@@ -55,7 +84,7 @@ def _ratio(r):
 
 def report_blocks(results, figures=(), videos=()):
     """The report as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", header, rows),
-    ("figure", title, path), ("video", title, mp4 path, gif path)."""
+    ("figure", title, path), ("video", title, mp4 path, poster png path)."""
     config = results["config"]
     levels = results["levels"]
     default = levels[0]
@@ -66,7 +95,8 @@ def report_blocks(results, figures=(), videos=()):
               f"({results['dataset']['env_id']}), λ = {config['lam']:g}, seed {config['seed']}; "
               f"{100 * results['dataset']['masked_fraction']:.1f}% of the transitions touched a "
               "wall and were masked. Errors are mean [95% bootstrap CI of the mean] (median) "
-              "over tasks and starts. rel L2 is the paper's ‖q − q̂‖/‖q‖; disp L2 is "
+              "over tasks and starts, to 3 significant digits (scientific below 0.001; the "
+              "paper's values as it prints them). rel L2 is the paper's ‖q − q̂‖/‖q‖; disp L2 is "
               "‖q − q̂‖/‖q − q₀‖, which staying still cannot make small."),
         ("h2", f"Experiment 4.1: the dictionary from known coefficients "
                f"(noise {default['noise']:g})"),
@@ -75,7 +105,7 @@ def report_blocks(results, figures=(), videos=()):
     for split in ("train", "test"):
         ours = default["experiment_4_1"][split]
         paper = PAPER["experiment_4_1"][split]["rel_l2_mean"]
-        rows.append([split, f"{paper}", _cell(ours, "rel_l2"), _cell(ours, "disp_l2")])
+        rows.append([split, f"{paper}", _cell(ours, "rel_l2"), _cell(ours, "disp_l2")])  # paper: verbatim
     for split in ("train", "test"):
         ours = default["experiment_4_1"]["first_order_model"][split]
         paper = PAPER["experiment_4_1"][split]["rel_l2_mean"]
@@ -85,7 +115,7 @@ def report_blocks(results, figures=(), videos=()):
     taps = results["dataset"].get("velocity_response") or [1.0]
     blocks.append(("p", "The learners model the body's actuator: the velocity realized over a "
                         "control step is Σ_k h_k u_(t−k), with taps h = "
-                        f"({', '.join(f'{h:.3g}' for h in taps[:4])}, …) measured from the "
+                        f"({', '.join(_fmt(h) for h in taps[:4])}, …) measured from the "
                         "MuJoCo model's impulse response. The first-order rows fit the paper's "
                         "model, dq/dt = −λJᵀβ at once, on the same data."))
     exact = default["experiment_4_1"]["atom_relative_error"]
@@ -128,7 +158,11 @@ def report_blocks(results, figures=(), videos=()):
                          _cell(r["new_start"], "rel_l2"), _cell(r["new_start"], "disp_l2")])
         blocks.append(("table", ["method", "policy-field error", "same start rel L2",
                                  "same start disp L2", "new start rel L2", "new start disp L2"],
-                       rows))
+                       _mark_best(rows, [*METHODS, STAND_STILL])))
+        blocks.append(("p", "Bold: the lowest mean of each column (lower is better) among the "
+                            "five learned methods; methods tied at the printed precision are "
+                            "all bold. The oracle (the demonstrator's own dictionary) and "
+                            "stand still are references, never marked."))
         blocks.append(("table", ["paired ratio of means", "policy-field error",
                                  "new start rel L2"],
                        [[f"{_METHOD_NAMES[a]} ÷ {_METHOD_NAMES[b]}",
@@ -154,7 +188,12 @@ def report_blocks(results, figures=(), videos=()):
         blocks += [("figure", title, path) for title, path in figures]
     if videos:
         blocks.append(("h2", "Videos"))
-        blocks += [("video", title, mp4, gif) for title, mp4, gif in videos]
+        blocks.append(("p", "Each video: the task's cost on the floor (blue low, red high), "
+                            "each method's mass and trail in its colour, the demonstrator's "
+                            "trail in black and its position as a black ring, on top; the "
+                            "panel beside gives the time and the legend. The still is the "
+                            "video's last frame."))
+        blocks += [("video", title, mp4, poster) for title, mp4, poster in videos]
     blocks += [("h2", "Versions"),
                ("p", ", ".join(f"{k} {v}" for k, v in results["versions"].items()))]
     return blocks
@@ -173,12 +212,14 @@ def render_markdown(results, figures=(), videos=()):
             header, rows = block[1], block[2]
             lines.append("| " + " | ".join(header) + " |")
             lines.append("| " + " | ".join("---" for _ in header) + " |")
-            lines += ["| " + " | ".join(row) + " |" for row in rows]
+            lines += ["| " + " | ".join(f"**{c}**" if isinstance(c, _Best) else c for c in row)
+                      + " |" for row in rows]
             lines.append("")
         elif kind == "figure":
             lines += [f"![{block[1]}]({block[2]})", ""]
         elif kind == "video":
-            lines += [f"- {block[1]}: [MP4]({block[2]}), [GIF]({block[3]})", ""]
+            lines += [f"[![{block[1]} (still: its last frame)]({block[3]})]({block[2]})",
+                      "", f"{block[1]}: [MP4]({block[2]})", ""]
     return "\n".join(lines)
 
 
@@ -204,16 +245,17 @@ def render_html(results, figures=(), videos=()):
             body.append(f"<{kind}>{e(block[1])}</{kind}>")
         elif kind == "table":
             head = "".join(f"<th>{e(h)}</th>" for h in block[1])
-            rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>"
-                           for row in block[2])
+            rows = "".join("<tr>" + "".join(f"<td><strong>{e(c)}</strong></td>"
+                                            if isinstance(c, _Best) else f"<td>{e(c)}</td>"
+                                            for c in row) + "</tr>" for row in block[2])
             body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif kind == "figure":
             body.append(f'<figure><img src="{e(block[2])}" alt="{e(block[1])}">'
                         f"<figcaption>{e(block[1])}</figcaption></figure>")
         elif kind == "video":
             body.append(f'<figure><video src="{e(block[2])}" controls loop muted '
-                        f'preload="metadata" poster="{e(block[3])}"></video>'
-                        f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">GIF</a>)'
+                        f'preload="none" poster="{e(block[3])}"></video>'
+                        f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">still</a>)'
                         "</figcaption></figure>")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<title>ifc-bench report</title>"
