@@ -73,6 +73,8 @@ class DictionaryFromCoefficients(DictionaryEstimator):
     ----------
     components_ : ndarray of shape (F, K)
         The learned dictionary D.
+    coefficients_ : ndarray of shape (N, K)
+        The known coefficients A it was fitted with (``betas()`` gives D A).
     loss_ : float
         L(D, A) at the solution.
     n_iter_ : int
@@ -110,6 +112,7 @@ class DictionaryFromCoefficients(DictionaryEstimator):
                                           1.0 / lipschitz_d(stats, coefficients), max_iter,
                                           restart=True, tol=tol)
         self.components_ = dictionary
+        self.coefficients_ = coefficients
         self.loss_ = dictionary_loss(stats, dictionary, coefficients)
         self.n_iter_ = n_iter
         return self

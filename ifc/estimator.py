@@ -6,7 +6,12 @@ with ``deep=True``, the ``name__sub`` parameters of any parameter that has ``get
 itself), ``set_params`` and a ``__repr__`` that shows, as keywords, the arguments that differ
 from their defaults (arrays by their shape). ``DictionaryEstimator`` adds, once, what every
 learner of a dictionary D offers once fitted: ``transform`` (eq. 6 on D, with the learner's
-own coefficient penalties and roughness prior) and ``betas`` (β = D a).
+own coefficient penalties and roughness prior), ``betas`` (β = D a, eq. 4) and ``score`` (minus
+eq. 5's loss on held-out demonstrations).
+
+Every learner of a cost has one ``betas(demonstrations=None)``: the task parameters β (N, F)
+it infers from demonstrations, or, with none given, those of the demonstrations it was fitted
+on. Behavior cloning learns no cost, so it has no ``betas``.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ import inspect
 import numpy as np
 
 from .regression import as_demo_stats
-from .steps import infer_coefficients
+from .steps import dictionary_loss, infer_coefficients
 from .validation import check_is_fitted
 
 __all__ = ["Estimator", "DictionaryEstimator"]
@@ -99,7 +104,27 @@ class DictionaryEstimator(Estimator):
         return infer_coefficients(stats, self.components_, self.ridge,
                                   getattr(self, "positive", False), getattr(self, "l1", 0.0))
 
-    def betas(self, coefficients):
-        """Task parameters β = D a for coefficients (N, K) → (N, F)."""
+    def betas(self, demonstrations=None):
+        """Task parameters β_i = D a_i (eq. 4): (N, F).
+
+        a_i are the coefficients ``transform`` infers for ``demonstrations`` (eq. 6), or, if
+        None, the training demonstrations' ``coefficients_``.
+        """
         check_is_fitted(self, "components_")
-        return np.asarray(coefficients, dtype=float) @ self.components_.T
+        if demonstrations is not None:
+            return self.transform(demonstrations) @ self.components_.T
+        if not hasattr(self, "coefficients_"):
+            raise ValueError(f"demonstrations: {type(self).__name__} keeps no coefficients of "
+                             f"the demonstrations it was fitted on; expected demonstrations "
+                             f"(a Trajectory sequence or DemoStats), got None")
+        return self.coefficients_ @ self.components_.T
+
+    def score(self, demonstrations):
+        """Minus eq. 5's loss, −Σ_i ‖Y_i − Φ_i D a_i‖², on demonstrations (e.g. held out).
+
+        a_i are inferred by ``transform`` (eq. 6, with the learner's penalties); the loss has no
+        penalty. Higher is better, as scikit-learn's model selection expects.
+        """
+        check_is_fitted(self, "components_")
+        stats = as_demo_stats(demonstrations, self.features, self.lam)
+        return -dictionary_loss(stats, self.components_, self.transform(stats))

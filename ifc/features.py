@@ -61,8 +61,8 @@ class RBFFeatures:
         self._scale = 1.0 / (2.0 * np.pi * sigma)
 
     def __repr__(self):
-        return (f"RBFFeatures(grid={self.grid}, sigma={self.sigma}, "
-                f"low={tuple(self.low)}, high={tuple(self.high)})")
+        low, high = (tuple(float(v) for v in corner) for corner in (self.low, self.high))
+        return f"RBFFeatures(grid={self.grid}, sigma={self.sigma}, low={low}, high={high})"
 
     def roughness(self):
         """The grid's thin-plate roughness R, shape (F, F).

@@ -78,7 +78,12 @@ class FlatImitator(Estimator):
         self.coef_ = flat_betas(stats, self.ridge)
         return self
 
-    def betas(self):
-        """The fitted task parameters, shape (N, F)."""
+    def betas(self, demonstrations=None):
+        """Task parameters β (N, F) of demonstrations by eq. 3, or, if None, the fitted ``coef_``.
+
+        Each demonstration has its own β, so there is no held-out loss and no ``score``.
+        """
         check_is_fitted(self, "coef_")
-        return self.coef_
+        if demonstrations is None:
+            return self.coef_
+        return flat_betas(as_demo_stats(demonstrations, self.features, self.lam), self.ridge)
