@@ -11,7 +11,7 @@ import numpy as np
 
 from .estimator import Estimator
 from .features import RBFFeatures
-from .trajectory import Trajectory
+from .trajectory import as_trajectories
 from .validation import check_is_fitted, check_nonneg
 
 __all__ = ["BehaviorCloning"]
@@ -39,10 +39,7 @@ class BehaviorCloning(Estimator):
     def fit(self, demonstrations):
         """Fit W_i on every transition of each demonstration (a sequence of Trajectory)."""
         ridge = check_nonneg(self.ridge, "ridge")
-        if isinstance(demonstrations, Trajectory):
-            demonstrations = [demonstrations]
-        if not len(demonstrations):
-            raise ValueError("demonstrations: expected at least one, got none")
+        demonstrations = as_trajectories(demonstrations)
         coef = []
         for i, traj in enumerate(demonstrations):
             if not np.all(np.isfinite(traj.positions[:-1])):

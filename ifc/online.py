@@ -125,7 +125,12 @@ class OnlineDictionaryLearner(DictionaryEstimator):
         self.random_state = random_state
 
     def partial_fit(self, demonstrations):
-        """Update D with a batch of demonstrations (Trajectory sequence or DemoStats)."""
+        """Update D with a batch of demonstrations (Trajectory sequence or DemoStats).
+
+        Every hyperparameter is checked, whichever solver uses it, so a bad value never waits
+        silently for a change of solver. A demonstration with no usable sample (every
+        transition masked) is refused, not counted as seen.
+        """
         solver = check_choice(self.solver, "solver", tuple(_STATE))
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
@@ -133,7 +138,16 @@ class OnlineDictionaryLearner(DictionaryEstimator):
             raise ValueError(f"solver: {solver!r} learns a subspace and takes neither positive "
                              f"nor l1 (got positive={self.positive!r}, l1={l1}); use "
                              f"solver='surrogate'")
+        self._flat_ridge()
+        check_positive(self.damping, "damping")
+        check_positive_int(self.inner_iter, "inner_iter")
+        check_nonneg(self.forget, "forget")
         stats = as_demo_stats(demonstrations, self.features, self.lam)
+        empty = np.flatnonzero(stats.n_samples == 0)
+        if empty.size:
+            raise ValueError(f"demonstrations: demonstration {empty[0]} of the batch has no "
+                             f"usable sample (every transition masked; {empty.size} of "
+                             f"{len(stats)} such), expected at least one; drop it")
         f = stats.n_features
         k = check_n_components(self.n_components, f, f)
         if hasattr(self, "components_"):

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .features import RBFFeatures
-from .trajectory import Trajectory
+from .trajectory import Trajectory, as_trajectories
 from .validation import check_lam, check_response
 
 __all__ = ["regression_data", "DemoStats", "demo_stats", "as_demo_stats"]
@@ -157,20 +157,19 @@ class DemoStats:
 
 
 def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.0,
-               positions=None, mask=None, dt=None, response=(1.0,)) -> DemoStats:
+               positions=None, mask=None, dt=None, response=(1.0,),
+               name="trajectories") -> DemoStats:
     """Sufficient statistics of each demonstration (eq. 2, then ΦᵀΦ, ΦᵀY, YᵀY).
 
     Either ``trajectories`` (a sequence of Trajectory), or ``trajectories=None`` with the
     batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``. ``response``: the
     actuator's velocity-response taps (module docstring); default the first-order agent.
+    ``name`` is the argument that errors name.
     """
     lam = check_lam(lam)
     response = check_response(response)
     if trajectories is not None:
-        if isinstance(trajectories, Trajectory):
-            trajectories = [trajectories]
-        if not len(trajectories):
-            raise ValueError("trajectories: expected at least one demonstration, got none")
+        trajectories = as_trajectories(trajectories, name)
         return DemoStats.concatenate([
             _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, response, i)
             for i, t in enumerate(trajectories)])
@@ -191,7 +190,12 @@ def as_demo_stats(demonstrations, features: RBFFeatures, lam) -> DemoStats:
             raise ValueError(f"demonstrations: expected statistics of {features.n_features} "
                              f"features, got {demonstrations.n_features}")
         return demonstrations
-    return demo_stats(demonstrations, features, lam)
+    if demonstrations is None:
+        raise ValueError("demonstrations: expected a Trajectory, a sequence of Trajectory or "
+                         "a DemoStats, got None")
+    return demo_stats(as_trajectories(demonstrations, expected="a Trajectory, a sequence of "
+                                      "Trajectory or a DemoStats"), features, lam,
+                      name="demonstrations")
 
 
 def _batched_stats(positions, mask, dt, features, lam, response, offset=0):

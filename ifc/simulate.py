@@ -10,6 +10,7 @@ import numpy as np
 
 from .features import RBFFeatures
 from .tasks import descent_velocity
+from .validation import check_lam, check_positive
 
 __all__ = ["first_order_rollout"]
 
@@ -35,17 +36,21 @@ def first_order_rollout(features: RBFFeatures, betas, q0, n_steps, dt=0.02, lam=
     """
     betas = np.asarray(betas, dtype=float)
     q = np.array(q0, dtype=float)
-    n_steps = int(n_steps)
     if betas.ndim != 2 or betas.shape[1] != features.n_features:
         raise ValueError(f"betas: expected shape (N, {features.n_features}), got {betas.shape}")
+    if not np.all(np.isfinite(betas)):
+        bad = np.flatnonzero(~np.all(np.isfinite(betas), axis=1))
+        raise ValueError(f"betas: expected finite values, got non-finite ones in tasks "
+                         f"{bad[:10].tolist()}")
     if q.shape != (betas.shape[0], features.n_states):
         raise ValueError(f"q0: expected shape {(betas.shape[0], features.n_states)}, "
                          f"got {q.shape}")
-    if np.any(q < features.low) or np.any(q > features.high):
-        raise ValueError("q0: expected starts inside the features' box "
-                         f"[{features.low}, {features.high}], got some outside")
-    if n_steps < 1:
-        raise ValueError(f"n_steps: expected >= 1, got {n_steps}")
+    if not np.all((q >= features.low) & (q <= features.high)):
+        raise ValueError("q0: expected finite starts inside the features' box "
+                         f"[{features.low}, {features.high}], got some outside or non-finite")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps: expected an int >= 1, got {n_steps!r}")
+    dt, lam = check_positive(dt, "dt"), check_lam(lam)
     positions = np.empty((q.shape[0], n_steps + 1, q.shape[1]))
     mask = np.zeros((q.shape[0], n_steps), dtype=bool)
     positions[:, 0] = q

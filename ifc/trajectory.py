@@ -10,7 +10,7 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["Trajectory", "unexplained"]
+__all__ = ["Trajectory", "unexplained", "as_trajectories"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,11 +46,16 @@ class Trajectory:
             raise ValueError(
                 f"commands: expected one fewer commands than positions, shape "
                 f"({n_steps}, {n_states}); got {commands.shape} for positions {positions.shape}")
+        if not np.all(np.isfinite(commands)):
+            bad = np.flatnonzero(~np.all(np.isfinite(commands), axis=1))
+            raise ValueError(f"commands: expected finite values, got non-finite ones in "
+                             f"transitions {bad[:10].tolist()}")
         if mask.shape != (n_steps,) or mask.dtype != bool:
             raise ValueError(f"mask: expected bool of shape ({n_steps},), "
                              f"got {mask.dtype} {mask.shape}")
-        if not (np.isfinite(self.dt) and self.dt > 0):
-            raise ValueError(f"dt: expected a finite value > 0, got {self.dt}")
+        if not (isinstance(self.dt, (int, float, np.number)) and np.isfinite(self.dt)
+                and self.dt > 0):
+            raise ValueError(f"dt: expected a finite value > 0, got {self.dt!r}")
         object.__setattr__(self, "positions", positions)
         object.__setattr__(self, "commands", commands)
         object.__setattr__(self, "mask", mask)
@@ -67,3 +72,30 @@ def unexplained(limit, clipped):
     ``limit | clipped``, the ``Trajectory.mask``.
     """
     return limit | clipped
+
+
+def _described(value):
+    """A value as an error message shows it: arrays by dtype and shape, others by type."""
+    if isinstance(value, np.ndarray):
+        return f"an ndarray of shape {value.shape}"
+    return f"a {type(value).__name__}"
+
+
+def as_trajectories(value, name="demonstrations", expected="a Trajectory or a sequence of "
+                    "Trajectory"):
+    """``value`` as a non-empty list of Trajectory (a lone Trajectory becomes a list of one).
+
+    Anything else raises a ValueError naming ``name``, what came and what was ``expected``.
+    """
+    if isinstance(value, Trajectory):
+        return [value]
+    if isinstance(value, (str, bytes, np.ndarray, dict)) or not hasattr(value, "__len__") \
+            or not hasattr(value, "__getitem__"):
+        raise ValueError(f"{name}: expected {expected}, got {_described(value)}")
+    value = list(value)
+    if not value:
+        raise ValueError(f"{name}: expected at least one demonstration, got none")
+    for i, item in enumerate(value):
+        if not isinstance(item, Trajectory):
+            raise ValueError(f"{name}[{i}]: expected a Trajectory, got {_described(item)}")
+    return value
