@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ifc_bench.ifc import RBFFeatures, Trajectory, unexplained
 
-from .files import DatasetError, atomic_write, read_npz
+from .files import DatasetError, atomic_write, read_npz, strict_json
 from .schema import (Array, Value, check_arrays, expect_object, fail, position_range,
                      read_header)
 
@@ -89,9 +88,9 @@ def save_dataset(path, dataset: DemoDataset):
     """Write ``dataset`` to ``path`` (.npz): to a temporary file first, then renamed."""
     header = {"schema_version": SCHEMA_VERSION, "lam": dataset.lam, "dt": dataset.dt,
               "features": _jsonable(dataset.features), "meta": dataset.meta}
+    text = strict_json(path, header, "header")
     return atomic_write(path, lambda f: np.savez(
-        f, header=np.array(json.dumps(header, sort_keys=True)),
-        **{name: getattr(dataset, name) for name in _ARRAYS}))
+        f, header=np.array(text), **{name: getattr(dataset, name) for name in _ARRAYS}))
 
 
 def load_dataset(path) -> DemoDataset:

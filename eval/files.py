@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DatasetError", "atomic_write", "read_npz", "write_json_atomic", "finite_json",
-           "fsync_directory", "umask_mode"]
+__all__ = ["DatasetError", "atomic_write", "read_npz", "write_json_atomic", "strict_json",
+           "finite_json", "fsync_directory", "umask_mode"]
 
 
 class DatasetError(ValueError):
@@ -72,9 +72,35 @@ def read_npz(path, kind, command):
                            f"({type(exc).__name__}: {exc})") from None
 
 
+def _first_non_finite(value, where):
+    """(field path, value) of the first NaN or infinite float in a JSON-like value, or None."""
+    if isinstance(value, dict):
+        items = ((f"{where}.{key}", item) for key, item in value.items())
+    elif isinstance(value, (list, tuple)):
+        items = ((f"{where}[{i}]", item) for i, item in enumerate(value))
+    elif isinstance(value, (float, np.floating)) and not math.isfinite(value):
+        return where, value
+    else:
+        return None
+    return next(filter(None, (_first_non_finite(item, name) for name, item in items)), None)
+
+
+def strict_json(path, value, root, **dumps):
+    """``value`` as JSON text with sorted keys and no NaN or inf, for the file at ``path``.
+
+    A non-finite number raises a DatasetError naming ``path`` and the field (from ``root``,
+    e.g. ``"header"``), so the writer stops before anything is written.
+    """
+    bad = _first_non_finite(value, root)
+    if bad is not None:
+        raise DatasetError(f"{path}: {bad[0]}: expected a finite number, got {bad[1]}; "
+                           f"nothing was written")
+    return json.dumps(value, sort_keys=True, allow_nan=False, **dumps)
+
+
 def write_json_atomic(path, value):
     """Write ``value`` as JSON (sorted keys, strict: no NaN or inf), atomically."""
-    text = json.dumps(value, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    text = strict_json(path, value, "results", indent=2) + "\n"
     atomic_write(path, lambda f: f.write(text.encode()))
 
 

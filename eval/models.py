@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +9,7 @@ import numpy as np
 from ifc_bench.ifc import CoefficientPrior
 
 from .config import Config, config_dict
-from .files import DatasetError, atomic_write, read_npz
+from .files import DatasetError, atomic_write, read_npz, strict_json
 from .schema import Array, Value, check_arrays, expect_object, fail, read_header
 
 __all__ = ["MODELS_SCHEMA_VERSION", "DICTIONARIES", "PRIORS", "FIT_INFO", "model_key",
@@ -55,8 +54,8 @@ def save_models(path, fitted, config: Config):
                  for level in fitted]
     header = {"schema_version": MODELS_SCHEMA_VERSION, "config": config_dict(config),
               "fits": summaries}
-    atomic_write(path, lambda f: np.savez(f, header=np.array(json.dumps(header, sort_keys=True)),
-                                     **arrays))
+    text = strict_json(path, header, "header")
+    atomic_write(path, lambda f: np.savez(f, header=np.array(text), **arrays))
 
 
 def load_models(path, config: Config, dataset):

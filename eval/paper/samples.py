@@ -64,7 +64,8 @@ class Samples:
 def samples_header():
     """samples.npz's 'header' entry: its schema version and the ifc-bench that wrote it."""
     return np.array(json.dumps({"schema_version": SAMPLES_SCHEMA_VERSION,
-                                "ifc_bench_version": ifc_bench_version()}, sort_keys=True))
+                                "ifc_bench_version": ifc_bench_version()}, sort_keys=True,
+                               allow_nan=False))
 
 
 def _error(key, size=None):
