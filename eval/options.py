@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 from .beyond import SECTIONS
@@ -21,6 +22,14 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def parse_known_args(self, args=None, namespace=None):
+        """argparse's, but '--seed=--' is refused: argparse would give the option [] unparsed."""
+        for token in sys.argv[1:] if args is None else args:
+            option, equals, value = str(token).partition("=")
+            if equals and value == "--" and option.startswith("--"):
+                self.error(f"argument {option}: expected a value, got '--'")
+        return super().parse_known_args(args, namespace)
+
     def error(self, message):
         """argparse's message as one line naming the option once: '--n-train: expected ...'."""
         if message.startswith("argument "):
