@@ -22,10 +22,9 @@ from .files import DatasetError, write_json_atomic
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
-from .paper import evaluate_messages, fit_messages
+from .paper import evaluate_messages, fit_messages, load_report_results
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
-from .schema import load_results
 
 __all__ = ["main"]
 
@@ -101,7 +100,7 @@ def _run(args):
         for name in names:
             run_section(name, args.results, quick=args.quick, progress=progress)
             progress(f"{name} → {args.results / SECTIONS[name].figure}")
-        write_report(args.results, load_results(args.results / "results.json")[0])
+        write_report(args.results, load_report_results(args.results / "results.json")[0])
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return

@@ -17,12 +17,16 @@ from ifc_bench.eval import cli
 from ifc_bench.eval.dataset import load_dataset
 from ifc_bench.eval.files import DatasetError
 from ifc_bench.eval.models import load_models
-from ifc_bench.eval.paper import load_samples
+from ifc_bench.eval.paper import load_report_results, load_samples
+from ifc_bench.eval.report.document import report_blocks
 from ifc_bench.eval.schema import load_results
 
 FUZZ = settings(max_examples=60, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow])
 """Modest and reproducible: the same cases every run, a few seconds per file kind."""
+
+FUZZ_RESULTS = settings(FUZZ, max_examples=400)
+"""results.json loads in milliseconds, and has some 2,000 fields to reach."""
 
 FUZZ_CASES = {}
 """File kind → fuzz cases run, counted for the report (``pytest -s`` prints them)."""
@@ -30,11 +34,14 @@ FUZZ_CASES = {}
 
 @pytest.fixture(scope="module")
 def valid(quick_results, tmp_path_factory):
-    """The quick reproduction's four files, copied once (no figures or videos)."""
+    """The quick reproduction's four files and its figures (which a refused ``figures`` must
+    leave as they were), copied once (no videos)."""
     out = tmp_path_factory.mktemp("valid") / "results"
     out.mkdir()
     for name in ("demos.npz", "models.npz", "samples.npz", "results.json", ".ifc-bench"):
         shutil.copy2(quick_results / name, out / name)
+    for figure in quick_results.glob("fig*.png"):
+        shutil.copy2(figure, out / figure.name)
     yield out
     print(f"\nfuzz cases per file kind: {FUZZ_CASES}")
 
@@ -162,6 +169,29 @@ RESULTS = {
     "no dataset": (_results(lambda r: r.pop("dataset")), "results.dataset"),
     "schema version 2": (_results(lambda r: r.update(schema_version=2)),
                          "results.schema_version"),
+    # Inner fields the report and the figures read (eval/paper/results_fields.py).
+    "no full learner's fit": (_results(lambda r: r["levels"][0]["experiment_4_2"]["full"].pop(
+        "fit")), "results.levels[0].experiment_4_2.full.fit"),
+    "fit n_iter 2.5": (_results(lambda r: r["levels"][1]["experiment_4_2"]["full"]["fit"].update(
+        n_iter=2.5)), "results.levels[1].experiment_4_2.full.fit.n_iter"),
+    "no policy field": (_results(lambda r: r["levels"][2]["experiment_4_2"]["oracle"].pop(
+        "policy_field")), "results.levels[2].experiment_4_2.oracle.policy_field"),
+    "a ci95 of one": (_results(lambda r: r["levels"][0]["experiment_4_1"]["test"].update(
+        rel_l2_ci95=[0.1])), "results.levels[0].experiment_4_1.test.rel_l2_ci95"),
+    "a mean 'x'": (_results(lambda r: r["levels"][1]["experiment_4_2"]["stand_still"][
+        "new_start"].update(disp_l2_mean="x")),
+        "results.levels[1].experiment_4_2.stand_still.new_start.disp_l2_mean"),
+    "no ratio": (_results(lambda r: r["levels"][0]["experiment_4_2"]["ratios"].pop("full/flat")),
+                 "results.levels[0].experiment_4_2.ratios.full/flat"),
+    "no validation rows": (_results(lambda r: r["levels"][0]["experiment_4_2"][
+        "validation"].update(flat=[])), "results.levels[0].experiment_4_2.validation.flat"),
+    "a hyperparameter 'big'": (_results(lambda r: r["levels"][2]["experiment_4_2"][
+        "hyperparameters"]["flat"].update(ridge="big")),
+        "results.levels[2].experiment_4_2.hyperparameters.flat.ridge"),
+    "no cosines": (_results(lambda r: r["levels"][0]["experiment_4_1"]["dictionary"].update(
+        cosine=[])), "results.levels[0].experiment_4_1.dictionary.cosine"),
+    "velocity_response [1, 'h']": (_results(lambda r: r["dataset"].update(
+        velocity_response=[1, "h"])), "results.dataset.velocity_response[1]"),
 }
 
 
@@ -353,7 +383,7 @@ def test_fuzz_samples(data, valid, fuzz_dir, loaded):
     _fuzz_npz(data, valid, fuzz_dir, "samples.npz", lambda p: load_samples(p, *loaded))
 
 
-@FUZZ
+@FUZZ_RESULTS
 @given(data=st.data())
 def test_fuzz_results(data, valid, fuzz_dir):
     FUZZ_CASES["results.json"] = FUZZ_CASES.get("results.json", 0) + 1
@@ -362,4 +392,7 @@ def test_fuzz_results(data, valid, fuzz_dir):
         path.write_text(text[:data.draw(st.integers(0, len(text) - 1))])
     else:
         path.write_text(json.dumps(_mutate_json(data, json.loads(text))))
-    _loads_or_refuses(lambda: load_results(path), path)
+    accepted = []
+    _loads_or_refuses(lambda: accepted.append(load_report_results(path)[0]), path)
+    if accepted:                 # what loads, the report can render: no KeyError or TypeError
+        report_blocks(accepted[0])

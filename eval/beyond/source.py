@@ -8,7 +8,7 @@ from pathlib import Path
 from ..dataset import DemoDataset, load_dataset
 from ..files import DatasetError
 from ..models import load_models
-from ..schema import load_results
+from ..paper import load_report_results
 
 __all__ = ["Reproduction"]
 
@@ -16,7 +16,8 @@ __all__ = ["Reproduction"]
 class Reproduction:
     """The results folder of an ``ifc-bench reproduce`` run: its results, config and data.
 
-    results.json is checked on opening (``schema.load_results``); the dataset and the models
+    results.json is checked on opening, every field the report reads
+    (``paper.load_report_results``); the dataset and the models
     are read on first use. Each bad file is a ``DatasetError`` that names it.
     """
 
@@ -26,7 +27,7 @@ class Reproduction:
         if not self.results_path.is_file():
             raise DatasetError(f"{self.results_path}: missing; run 'ifc-bench reproduce --out "
                                f"{self.path}' first")
-        self.results, self.config = load_results(self.results_path)
+        self.results, self.config = load_report_results(self.results_path)
 
     @functools.cached_property
     def dataset(self) -> DemoDataset:

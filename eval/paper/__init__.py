@@ -4,6 +4,7 @@ from .experiments import evaluate, evaluate_messages, experiment_4_1, experiment
 from .fitting import fit_messages, fit_models
 from .protocol import (FIELD_GRID, METHODS, N_EXAMPLES, PAIRS, PAPER, STAND_STILL, Protocol,
                        example_tasks, protocol)
+from .results_fields import check_results_fields, load_report_results
 from .samples import (SAMPLES_SCHEMA_VERSION, Samples, error_key, example_key, load_samples,
                       samples_header)
 
@@ -11,4 +12,4 @@ __all__ = ["PAPER", "METHODS", "STAND_STILL", "PAIRS", "FIELD_GRID", "N_EXAMPLES
            "protocol", "example_tasks",
            "fit_models", "fit_messages", "experiment_4_1", "experiment_4_2", "evaluate",
            "evaluate_messages", "Samples", "error_key", "example_key", "SAMPLES_SCHEMA_VERSION",
-           "load_samples", "samples_header"]
+           "load_samples", "samples_header", "check_results_fields", "load_report_results"]

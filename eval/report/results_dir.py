@@ -9,8 +9,7 @@ from ifc_bench.ifc import CostFunction
 from ..dataset import load_dataset
 from ..files import DatasetError
 from ..models import DICTIONARIES, load_models, model_key
-from ..paper import example_key, load_samples
-from ..schema import load_results
+from ..paper import example_key, load_report_results, load_samples
 
 __all__ = ["ResultsDir"]
 
@@ -30,7 +29,7 @@ class ResultsDir:
         if missing:
             raise DatasetError(f"{self.path}: missing {', '.join(missing)}; run "
                                f"'ifc-bench reproduce --out {self.path}' to make them all")
-        self.results, self.config = load_results(self.path / "results.json")
+        self.results, self.config = load_report_results(self.path / "results.json")
         self.dataset = load_dataset(self.path / "demos.npz")
         self.features = self.dataset.make_features()
         fitted = load_models(self.path / "models.npz", self.config, self.dataset)
