@@ -190,6 +190,7 @@ def as_demo_stats(demonstrations, features: RBFFeatures, lam) -> DemoStats:
             raise ValueError(f"demonstrations: expected statistics of {features.n_features} "
                              f"features, got {demonstrations.n_features}")
         return demonstrations
+    lam = check_lam(lam)                    # before the demonstrations, as demo_stats does
     if demonstrations is None:
         raise ValueError("demonstrations: expected a Trajectory, a sequence of Trajectory or "
                          "a DemoStats, got None")
