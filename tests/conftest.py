@@ -12,6 +12,13 @@ import pytest
 EXE = Path(sys.executable).with_name("ifc-bench")
 
 
+def pytest_collection_modifyitems(items):
+    """Every test that needs the quick reproduction is slow: the fixture alone is a run."""
+    for item in items:
+        if "quick_results" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)
+
+
 def run(*args, timeout=600):
     """Run the installed ``ifc-bench`` console script with ``args``: a CompletedProcess."""
     assert EXE.is_file(), f"{EXE}: no ifc-bench script; install the project with pip first"

@@ -36,6 +36,7 @@ def test_user_errors_are_one_line_and_exit_2(args, needle, capsys):
     assert err.count("\n") == 1 and "Traceback" not in err
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_corrupt_and_foreign_datasets(tmp_path):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"\x00garbage")
@@ -233,6 +234,7 @@ def _skip_if_it_loads(mujoco_gl):
         pytest.skip(f"MUJOCO_GL={mujoco_gl} loads on this machine")
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 @pytest.mark.parametrize("mujoco_gl", ["osmesa", "bogus"])
 def test_record_needs_no_opengl(mujoco_gl, tmp_path):
     _skip_if_it_loads(mujoco_gl)
@@ -246,6 +248,7 @@ def test_record_needs_no_opengl(mujoco_gl, tmp_path):
     assert (tmp_path / "demos.npz").read_bytes() == (tmp_path / "reference.npz").read_bytes()
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 @pytest.mark.parametrize("mujoco_gl", ["osmesa", "bogus", "glfw"])
 def test_rendering_without_opengl_is_one_line_and_exit_2(mujoco_gl, tmp_path):
     if mujoco_gl != "glfw":

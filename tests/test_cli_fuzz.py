@@ -182,6 +182,7 @@ def fuzz_root(tmp_path_factory):
 
 @settings(max_examples=1500, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 @given(data=st.data())
 def test_fuzzed_options_give_one_line_and_exit_2_and_touch_nothing(data, fuzz_root):
     root, old, snapshot = fuzz_root

@@ -169,6 +169,7 @@ def test_too_fast_a_dictionary_is_scaled_and_not_clipped_more_than_the_default(t
                                    user.positions[:, :-1])).max() > 2
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_reproduce_with_a_users_dictionary_then_fit_and_evaluate_from_its_dataset(tmp_path):
     d = _random(4)
     np.save(tmp_path / "f.npy", d)

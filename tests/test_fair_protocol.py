@@ -69,6 +69,7 @@ def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
         infer_with_prior(noisy, dictionary[:, :5], prior)
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     """The choice is the argmin of the validation table, and the test tasks play no part:
     the same training set gives the same choice whatever the evaluation draws."""
@@ -87,6 +88,7 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     np.testing.assert_array_equal(again["full"], level["full"])
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set():
     """Issue 10: permuting the training demonstrations moves no headline mean by over 5%
     (noise-free, so that the permutation does not also re-pair the noise draws)."""

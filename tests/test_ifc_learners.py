@@ -84,7 +84,9 @@ def test_exact_d_step_on_single_start_demonstrations_with_walls():
     assert np.linalg.norm(model.components_ - dictionary) / np.linalg.norm(dictionary) < 1e-9
 
 
-@pytest.mark.parametrize("d_step", ["projected", "exact", "gradient"])
+# The gradient D-step measured over 5 s (README, Tests): slow.
+@pytest.mark.parametrize("d_step", ["projected", "exact",
+                                    pytest.param("gradient", marks=pytest.mark.slow)])
 def test_full_learner_recovers_the_span(d_step):
     rng = np.random.default_rng(4)
     dictionary, coefficients, stats = _tasks(rng, 200, 6, starts_per_task=4)
@@ -114,7 +116,9 @@ def _sparse_tasks(seed, n=200, k=6):
     return dictionary, demo_stats(None, FEATURES, LAM, positions=positions, mask=mask, dt=DT)
 
 
-@pytest.mark.parametrize("seed, params", [(2, {}), (0, {"init": "random", "random_state": 0})])
+# The random start measured over 5 s (README, Tests): slow.
+@pytest.mark.parametrize("seed, params", [
+    (2, {}), pytest.param(0, {"init": "random", "random_state": 0}, marks=pytest.mark.slow)])
 def test_default_fit_reaches_the_floor_and_the_span_from_a_single_start(seed, params):
     # Measured: the floor is ~5e-11 relative (the ridge) and 0.3°; the K-atom fit alone
     # (overparam=0) from the flat start stops at 5e-6 to 1e-5 and 80-90° on these data.
@@ -177,6 +181,7 @@ def test_projected_step_converges_in_few_iterations():
     assert fast.loss_ <= slow.loss_ + 1e-10 * stats.yy.sum()
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_nonnegative_coefficients():
     rng = np.random.default_rng(6)
     dictionary = rng.standard_normal((25, 3))
@@ -445,6 +450,7 @@ def test_lasso_from_stats_satisfies_its_optimality_conditions():
     assert np.allclose(grad[~zero], l1 * np.sign(beta[~zero]), rtol=1e-4, atol=1e-6 * l1)
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_sparsest_rotation_undoes_an_unknown_mixing():
     from ifc_bench.ifc.rotation import sparsest_rotation
     rng = np.random.default_rng(19)
