@@ -151,6 +151,7 @@ def test_old_results_stranded_by_the_fallback_swap_are_restored_not_deleted(tmp_
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_a_folder_the_steps_wrote_can_be_replaced_by_reproduce(tmp_path):
     out = tmp_path / "results"
     quick = ["--quick", "--n-train", "12", "--n-test", "3", "--n-steps", "30"]
@@ -193,6 +194,7 @@ def test_command_line_errors_are_one_line_naming_the_option_once(capsys, args, m
     assert f"{name}: {name}:" not in err[0] and "argument " not in err[0]
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_version_help_and_python_dash_m(capsys):
     with pytest.raises(SystemExit) as stop:
         cli.main(["--version"])

@@ -42,6 +42,7 @@ def test_the_readme_example_runs_beside_a_foreign_envs(crowded, gl):
     assert spec.stdout.strip() == "ifc_bench.envs.make:make_slider", spec.stderr
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_the_command_runs_beside_a_foreign_envs(crowded):
     work, env = crowded
     done = subprocess.run([str(EXE), "reproduce", "--quick", "--no-videos", "--out", "results"],
