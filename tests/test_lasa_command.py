@@ -3,6 +3,7 @@
 import importlib.util
 import json
 
+import imageio.v3 as iio
 import pytest
 
 from ifc_bench.eval.cli import main
@@ -47,6 +48,10 @@ def test_the_folder_holds_results_report_figures_and_videos(quick_lasa):
     assert "stand still" in report and "Leave one shape out" in report
     if videos:
         assert (out / "lasa_Angle.mp4").stat().st_size > 0
+        poster = iio.imread(out / "lasa_Angle.png")      # the last frame, shown in the report
+        assert poster.shape == (480, 480, 3) and poster.std() > 0
+        assert 'poster="lasa_Angle.png"' in (out / "report.html").read_text()
+        assert not list(out.glob("*.gif"))
 
 
 def test_the_same_seed_gives_the_same_results_json(quick_lasa, tmp_path):

@@ -79,7 +79,7 @@ def _loso(section):
 
 def report_blocks(results, figures=(), videos=()):
     """The report as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", head, rows), ("figure",
-    caption, path), ("video", caption, mp4, gif)."""
+    caption, path), ("video", caption, mp4, poster png)."""
     data = results["data"]
     m = data["affine_map"]
     blocks = [("h1", "ifc-bench: the LASA handwriting set"),
@@ -93,7 +93,7 @@ def report_blocks(results, figures=(), videos=()):
                         f"{shared['hyperparameters']['full']}."))
     blocks += [("figure", FIGURES[name], name) for name in figures]
     blocks += [("video", f"{stem}: the human (black) and the imitators from a start they "
-                         f"never saw", f"{stem}.mp4", f"{stem}.gif") for stem in videos]
+                         f"never saw", f"{stem}.mp4", f"{stem}.png") for stem in videos]
     return blocks
 
 
@@ -113,7 +113,7 @@ def render_markdown(results, figures=(), videos=()):
         elif kind == "figure":
             lines += [f"![{block[1]}]({block[2]})", ""]
         else:
-            lines += [f"[{block[1]}]({block[2]}) ([GIF]({block[3]}))", ""]
+            lines += [f"[![{block[1]}]({block[3]})]({block[2]})", ""]
     return "\n".join(lines)
 
 
@@ -134,9 +134,8 @@ def render_html(results, figures=(), videos=()):
             body.append(f'<figure><img src="{e(block[2])}" alt="{e(block[1])}">'
                         f"<figcaption>{e(block[1])}</figcaption></figure>")
         else:
-            body.append(f'<figure><video src="{e(block[2])}" controls loop muted></video>'
-                        f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">GIF</a>)'
-                        "</figcaption></figure>")
+            body.append(f'<figure><video src="{e(block[2])}" poster="{e(block[3])}" controls '
+                        f'loop muted></video><figcaption>{e(block[1])}</figcaption></figure>')
     style = ("body{font-family:sans-serif;max-width:70em;margin:auto}table{border-collapse:"
              "collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}"
              "img,video{max-width:100%}")

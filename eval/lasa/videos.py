@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ifc_bench.envs import render_overlay, write_video
 
+from ..report.videos import write_poster
 from .figures import COLORS
 
 __all__ = ["VIDEO_SHAPES", "video_stem", "make_videos"]
@@ -20,7 +21,7 @@ def video_stem(name):
 def make_videos(out, *, data, arrays, shapes=VIDEO_SHAPES, width=480, height=480):
     """For each shape: demonstration 1 was seen; the mass of demonstration 2 (black) and each
     imitator's from its start (a start it never saw), on the full learner's inferred cost.
-    Writes an MP4 and a half-size GIF; returns the stems written."""
+    Writes an MP4 and a still PNG poster, its last frame; returns the stems written."""
     fps = round(1.0 / data.trajectories[0][0].dt)
     colors = ["black"] + [COLORS[a] for a in AGENTS[1:]]
     made = []
@@ -31,11 +32,15 @@ def make_videos(out, *, data, arrays, shapes=VIDEO_SHAPES, width=480, height=480
         paths = [human] + [arrays[name][f"{agent}/seen0"][0] for agent in AGENTS[1:]]
         beta = arrays[name]["full/beta0"]
         stem = video_stem(name)
-        write_video(out / f"{stem}.mp4", render_overlay(paths, colors, beta=beta,
-                                                        features=data.features, width=width,
-                                                        height=height), fps=fps)
-        write_video(out / f"{stem}.gif", render_overlay(
-            [p[::2] for p in paths], colors, beta=beta, features=data.features,
-            width=width // 4 * 2, height=height // 4 * 2), fps=max(1, fps // 2))
+        last = []
+
+        def frames(scenes=render_overlay(paths, colors, beta=beta, features=data.features,
+                                         width=width, height=height), last=last):
+            for frame in scenes:         # lazily: a whole video would not fit in memory
+                last[:] = [frame]
+                yield frame
+
+        write_video(out / f"{stem}.mp4", frames(), fps=fps)
+        write_poster(out / f"{stem}.png", last[0])
         made.append(stem)
     return made

@@ -15,7 +15,7 @@ from ..plotting import METHOD_LABELS
 from .frame_panel import FramePanel
 from .results_dir import ResultsDir
 
-__all__ = ["VIDEO_COLORS", "video_names", "make_videos"]
+__all__ = ["VIDEO_COLORS", "video_names", "make_videos", "write_poster"]
 
 VIDEO_COLORS = {"demonstrator": ("black", (0.05, 0.05, 0.05)),
                 "flat": ("green", (0.17, 0.63, 0.17)),
@@ -43,7 +43,7 @@ def existing_videos(out, n_tasks):
             if (out / f"{stem}.mp4").is_file() and (out / f"{stem}.png").is_file()]
 
 
-def _write_png(path, frame):
+def write_poster(path, frame):
     """A frame as a PNG, written atomically (Pillow writes no timestamp: same frame, same bytes)."""
     buffer = io.BytesIO()
     Image.fromarray(frame).save(buffer, format="PNG", optimize=True)
@@ -95,6 +95,6 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
 
         mp4 = out / f"{stem}.mp4"
         write_video(mp4, frames(), fps=round(1.0 / dt))
-        _write_png(out / f"{stem}.png", last[0])
+        write_poster(out / f"{stem}.png", last[0])
         made += [mp4, out / f"{stem}.png"]
     return made
