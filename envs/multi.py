@@ -1,4 +1,4 @@
-"""``MultiSlider``: N independent slider masses in one MjModel, stepped together (the batched body).
+"""``MultiSlider``: N independent bodies (slider masses, arms) in one MjModel, stepped together.
 
 One ``mj_step(model, data, nstep=frame_skip)`` advances every mass by one control step, so
 the per-step Python cost is paid once for all N. Each mass follows bit-for-bit (to rounding)
@@ -10,36 +10,41 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .model import JOINTS, build_multi_model, multi_prefix
+from .bodies import SLIDER, body_spec
+from .model import build_multi_model, multi_prefix
 from .stability import DIVERGENCE_SLICE, raise_if_unstable
 
 __all__ = ["MultiSlider"]
 
 
 class MultiSlider:
-    """N point masses in one model; positions, velocities and commands as (N, 2) views.
+    """N bodies in one model; positions, velocities and commands as (N, J) views.
 
     Parameters
     ----------
     n : int
         Number of masses N.
     xml_file : path, optional
-        Slider MJCF (default the shipped ``assets/slider.xml``).
+        The body's MJCF (default its shipped asset, ``assets/slider.xml`` for the slider).
     frame_skip : int
         Physics steps per control step.
+    body : str or envs.bodies.BodySpec
+        Which body (``"slider"``, ``"arm"``); default the slider.
     """
 
-    def __init__(self, n: int, *, xml_file=None, frame_skip: int = 10):
-        """Compile (or reuse) the n-mass model and make its data and (n, 2) views."""
-        self.model, self.index = build_multi_model(n, xml_file, frame_skip)
+    def __init__(self, n: int, *, xml_file=None, frame_skip: int = 10, body=SLIDER):
+        """Compile (or reuse) the n-body model and make its data and (n, J) views."""
+        self.body = body = body_spec(body)
+        self.model, self.index = build_multi_model(n, xml_file, frame_skip, body)
         self.data = mujoco.MjData(self.model)
         self.n = int(n)
         self.frame_skip = int(frame_skip)
         self.dt = float(self.model.opt.timestep) * self.frame_skip
-        self.qpos = self.data.qpos.reshape(self.n, 2)  # views into the MjData
-        self.qvel = self.data.qvel.reshape(self.n, 2)
-        self.ctrl = self.data.ctrl.reshape(self.n, 2)
-        first = [self.model.joint(multi_prefix(0) + j).id for j in JOINTS]
+        j = body.n_joints
+        self.qpos = self.data.qpos.reshape(self.n, j)  # views into the MjData
+        self.qvel = self.data.qvel.reshape(self.n, j)
+        self.ctrl = self.data.ctrl.reshape(self.n, j)
+        first = [self.model.joint(multi_prefix(0) + name).id for name in body.joints]
         self.low = self.model.jnt_range[first, 0].copy()
         self.high = self.model.jnt_range[first, 1].copy()
         ctrl_range = self.model.actuator_ctrlrange[self.index.ctrl[0]]
@@ -61,7 +66,7 @@ class MultiSlider:
         """
         self.qpos[which] = qpos
         self.qvel[which] = 0.0
-        self.data.qacc_warmstart.reshape(self.n, 2)[which] = 0.0
+        self.data.qacc_warmstart.reshape(self.n, -1)[which] = 0.0
 
     def step(self, ctrl) -> np.ndarray:
         """Hold commands ctrl (N, 2) for one control step; return limit_active, bool (N, 2).

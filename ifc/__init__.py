@@ -10,6 +10,7 @@ from .features import RBFFeatures
 from .fields import descent_field, field_error, policy_metric, state_grid
 from .flat import FlatImitator, flat_betas
 from .incremental import IncrementalDictionaryLearner
+from .kinematic import KinematicFeatures
 from .metrics import displacement_l2, match_atoms, principal_angles, relative_l2
 from .online import OnlineDictionaryLearner
 from .prior import CoefficientPrior, infer_with_prior
@@ -23,7 +24,7 @@ from .trajectory import Trajectory, unexplained
 from .validation import NotFittedError
 
 __all__ = [
-    "RBFFeatures", "CostFunction", "GradientPolicy", "descent_velocity", "mix", "Trajectory",
+    "RBFFeatures", "KinematicFeatures", "CostFunction", "GradientPolicy", "descent_velocity", "mix", "Trajectory",
     "unexplained", "regression_data", "DemoStats", "demo_stats", "first_order_rollout",
     "FlatImitator", "flat_betas", "DictionaryFromCoefficients", "DictionaryLearner",
     "dictionary_loss", "infer_coefficients", "NotFittedError",

@@ -21,7 +21,13 @@ __all__ = ["state_grid", "descent_field", "field_error", "policy_metric"]
 
 
 def state_grid(features: RBFFeatures, resolution=41):
-    """A uniform resolution^S grid over the features' box, borders included: (G, S)."""
+    """A uniform resolution^S grid over the features' box, borders included: (G, S).
+
+    Features of joint states through a kinematic map (``ifc.kinematic``) give their own:
+    the joint states whose task points form this grid on the task box.
+    """
+    if hasattr(features, "state_grid"):
+        return features.state_grid(resolution)
     axes = [np.linspace(lo, hi, resolution) for lo, hi in zip(features.low, features.high)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, features.n_states)
 
