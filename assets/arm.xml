@@ -27,7 +27,11 @@
 <mujoco model="arm">
   <compiler angle="radian" autolimits="true"/>
 
-  <option timestep="0.002" integrator="implicitfast" solver="PGS">
+  <!-- tolerance 0: PGS always makes its 10 sweeps. An arm's two limit rows are coupled through
+       its mass matrix, so PGS needs more than one sweep; with a fixed count each arm's
+       solution is the same whatever other arms share the model (batched = single env). -->
+  <option timestep="0.002" integrator="implicitfast" solver="PGS" iterations="10"
+          tolerance="0">
     <!-- the arm lies on the floor's plane: no gravity, no contacts -->
     <flag contact="disable" gravity="disable" island="disable"/>
   </option>

@@ -1,4 +1,4 @@
-"""MuJoCo bodies for the ifc benchmark as gymnasium envs; importing it registers ifc/Slider-v0.
+"""MuJoCo bodies for the ifc benchmark as gymnasium envs; importing it registers ifc/Slider-v0, ifc/Arm-v0.
 
 Gymnasium 1.4 loads no plugin entry points, so import this package before
 ``gymnasium.make("ifc/Slider-v0")``, or use the id ``"ifc_bench.envs:ifc/Slider-v0"``.
@@ -22,13 +22,22 @@ from gymnasium.envs.registration import register, registry  # noqa: E402 - after
 SLIDER_ID = "ifc/Slider-v0"
 """Gymnasium id of the 2-DoF slider (single env and vector env)."""
 
+ARM_ID = "ifc/Arm-v0"
+"""Gymnasium id of the planar two-link arm, its tasks on the hand (single env and vector env)."""
+
 if SLIDER_ID not in registry:  # idempotent: re-imports and reloads register nothing twice
     register(id=SLIDER_ID, entry_point="ifc_bench.envs.make:make_slider",  # refuses "human" when made
              vector_entry_point="ifc_bench.envs.vector:SliderVectorEnv", max_episode_steps=100)
+if ARM_ID not in registry:
+    register(id=ARM_ID, entry_point="ifc_bench.envs.make:make_arm",
+             vector_entry_point="ifc_bench.envs.arm_vector:ArmVectorEnv", max_episode_steps=100)
 
 _EXPORTS = {
     "SliderEnv": "ifc_bench.envs.slider",
     "SliderVectorEnv": "ifc_bench.envs.vector",
+    "ArmEnv": "ifc_bench.envs.arm",
+    "ArmVectorEnv": "ifc_bench.envs.arm_vector",
+    "arm_features": "ifc_bench.envs.kinematics",
     "DemonstratorPolicy": "ifc_bench.envs.policy",
     "Rollout": "ifc_bench.envs.rollout",
     "rollout": "ifc_bench.envs.rollout",
@@ -44,7 +53,7 @@ _EXPORTS = {
     "UnsupportedRenderModeError": "ifc_bench.envs.errors",
 }
 
-__all__ = ["SLIDER_ID", *_EXPORTS]
+__all__ = ["SLIDER_ID", "ARM_ID", *_EXPORTS]
 
 
 def __getattr__(name):

@@ -1,8 +1,9 @@
-"""Closed-loop rollouts of N masses at once, in multi-mass models stepped on threads.
+"""Closed-loop rollouts of N bodies at once, in multi-body models stepped on threads.
 
 ``batch_rollout`` runs N demonstrators (or imitators) −λ J(q)ᵀ β_i, computing all N
 commands with one vectorised Jacobian per control step; ``batch_policy_rollout`` runs any
-batched policy q (N, 2) -> command (N, 2) the same way. Both give, to rounding, the
+batched policy q (N, J) -> command (N, J) the same way. The body is the slider (J = 2) by
+default, or the arm (``body="arm"``: joint angles, the tasks on the hand). Both give, to rounding, the
 trajectories ``envs.rollout`` records one at a time through the gymnasium env, in the same
 ``Rollout`` record (B = (N,)).
 """
@@ -18,8 +19,10 @@ import numpy as np
 from ifc_bench.ifc import RBFFeatures, descent_velocity
 from ifc_bench.ifc.validation import check_lam
 
+from .bodies import SLIDER, body_spec
 from .checks import check_count
 from .errors import SimulationInstabilityError
+from .kinematics import arm_features
 from .multi import MultiSlider
 from .rollout import Rollout, clipped_steps
 
@@ -29,10 +32,10 @@ _MIN_CHUNK = 32  # below this many masses per model, splitting across threads do
 
 
 def _check_starts(qpos0, n, low, high):
-    """qpos0 as a float (n, 2) array inside [low, high], else ValueError."""
+    """qpos0 as a float (n, J) array inside [low, high], else ValueError."""
     qpos0 = np.array(qpos0, dtype=np.float64)
-    if qpos0.shape != (n, 2):
-        raise ValueError(f"qpos0: expected shape ({n}, 2), got {qpos0.shape}")
+    if qpos0.shape != (n, len(low)):
+        raise ValueError(f"qpos0: expected shape ({n}, {len(low)}), got {qpos0.shape}")
     if not np.isfinite(qpos0).all():
         raise ValueError("qpos0: expected finite values")
     outside = np.any((qpos0 < low) | (qpos0 > high), axis=1)
@@ -47,7 +50,7 @@ def _check_starts(qpos0, n, low, high):
 class _Fleet:
     """N masses in equal chunks, a MultiSlider each; the last chunk padded with idle masses."""
 
-    def __init__(self, n, *, xml_file, frame_skip, chunk_size, n_threads):
+    def __init__(self, n, *, xml_file, frame_skip, chunk_size, n_threads, body=SLIDER):
         """Pick the chunking and build one MultiSlider per chunk."""
         chunk_size = check_count(chunk_size, "chunk_size")
         cpus = os.cpu_count() or 1
@@ -57,8 +60,9 @@ class _Fleet:
         self.size = math.ceil(n / n_chunks)
         self.n_chunks = math.ceil(n / self.size)
         self.n, self.padded = n, self.n_chunks * self.size
-        self.sims = [MultiSlider(self.size, xml_file=xml_file, frame_skip=frame_skip)
-                     for _ in range(self.n_chunks)]
+        self.sims = [MultiSlider(self.size, xml_file=xml_file, frame_skip=frame_skip,
+                                 body=body) for _ in range(self.n_chunks)]
+        self.n_joints = self.sims[0].body.n_joints
         first = self.sims[0]
         self.low, self.high, self.dt = first.low, first.high, first.dt
         self.ctrl_low, self.ctrl_high = first.ctrl_low, first.ctrl_high
@@ -110,7 +114,7 @@ class _Fleet:
 
 def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
                   frame_skip: int = 10, xml_file=None, chunk_size: int = 256,
-                  n_threads: int | None = None) -> Rollout:
+                  n_threads: int | None = None, body=SLIDER) -> Rollout:
     """Run N demonstrators (or imitators) −λ J(q)ᵀ β_i at once in multi-mass models.
 
     The N masses are split into chunks of at most ``chunk_size`` masses, one MjModel each
@@ -123,22 +127,25 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
     ----------
     betas : array of shape (N, F)
         One task per trajectory.
-    qpos0 : array of shape (N, 2)
-        Start positions, inside the state space.
+    qpos0 : array of shape (N, J)
+        Start positions (joint angles for the arm), inside the joint ranges.
     n_steps : int
         T, control steps per trajectory.
     lam : float, > 0
         λ of eq. 1.
-    features : ifc.RBFFeatures, optional
-        Default ``RBFFeatures()``.
+    features : ifc.RBFFeatures or ifc.KinematicFeatures, optional
+        φ of the joint state; default ``RBFFeatures()`` for the slider, the hand's
+        ``envs.kinematics.arm_features()`` for the arm.
     frame_skip : int
         Physics steps per control step (dt = 0.002 s × frame_skip).
     xml_file : path, optional
-        Slider MJCF (default the shipped one).
+        The body's MJCF (default the shipped one).
     chunk_size : int
         Most masses in one model.
     n_threads : int, optional
         Default: the number of CPUs (at most one thread per chunk).
+    body : str or envs.bodies.BodySpec
+        ``"slider"`` (default) or ``"arm"``.
 
     Returns
     -------
@@ -150,7 +157,11 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
     SimulationInstabilityError
         If any mass's simulation diverges; nothing is returned.
     """
-    features = RBFFeatures() if features is None else features
+    body = body_spec(body)
+    features = _default_features(body, xml_file) if features is None else features
+    if features.n_states != body.n_joints:
+        raise ValueError(f"features: expected features of the {body.name}'s "
+                         f"{body.n_joints} joints, got {features!r}")
     betas = np.array(betas, dtype=np.float64)
     if betas.ndim != 2 or betas.shape[1] != features.n_features or len(betas) < 1:
         raise ValueError(f"betas: expected shape (N, {features.n_features}) with N >= 1, "
@@ -159,19 +170,19 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
         raise ValueError("betas: expected finite values")
     lam = check_lam(lam)
     n_steps = check_count(n_steps, "n_steps")
-    n = len(betas)
-    if np.shape(qpos0) != (n, 2):
-        raise ValueError(f"qpos0: expected shape ({n}, 2) to match betas, got "
+    n, j = len(betas), body.n_joints
+    if np.shape(qpos0) != (n, j):
+        raise ValueError(f"qpos0: expected shape ({n}, {j}) to match betas, got "
                          f"{np.shape(qpos0)}")
     fleet = _Fleet(n, xml_file=xml_file, frame_skip=frame_skip, chunk_size=chunk_size,
-                   n_threads=n_threads)
+                   n_threads=n_threads, body=body)
     qpos0 = _check_starts(qpos0, n, fleet.low, fleet.high)
     # idle padding masses: no task (β = 0), at the centre
     betas_p = fleet.pad(betas, 0.0)
     qpos_p = fleet.pad(qpos0, (fleet.low + fleet.high) / 2)
-    positions = np.empty((fleet.padded, n_steps + 1, 2))
-    commands = np.empty((fleet.padded, n_steps, 2))
-    raw_commands = np.empty((fleet.padded, n_steps, 2))
+    positions = np.empty((fleet.padded, n_steps + 1, j))
+    commands = np.empty((fleet.padded, n_steps, j))
+    raw_commands = np.empty((fleet.padded, n_steps, j))
     limit = np.empty((fleet.padded, n_steps), dtype=bool)
 
     def work(k, sim):
@@ -186,8 +197,13 @@ def batch_rollout(betas, qpos0, n_steps: int, *, lam: float, features=None,
                    fleet.dt)
 
 
+def _default_features(body, xml_file):
+    """The body's φ of the joint state: the slider's RBFFeatures, the arm's hand features."""
+    return RBFFeatures() if body.hand is None else arm_features(xml_file=xml_file, body=body)
+
+
 def _run_chunk(sim, features, betas, qpos0, lam, positions, commands, raw_commands, limit):
-    """Closed loop over one chunk; writes into the (n, T + 1, 2), (n, T, 2), (n, T) outputs."""
+    """Closed loop over one chunk; writes into the (n, T + 1, J), (n, T, J), (n, T) outputs."""
     n_steps = commands.shape[1]
     sim.reset(qpos0)
     positions[:, 0] = sim.qpos
@@ -202,8 +218,9 @@ def _run_chunk(sim, features, betas, qpos0, lam, positions, commands, raw_comman
 
 
 def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, xml_file=None,
-                         chunk_size: int = 256, n_threads: int | None = None) -> Rollout:
-    """Run one batched policy on N masses in lockstep: policy(q (N, 2)) -> commands (N, 2).
+                         chunk_size: int = 256, n_threads: int | None = None,
+                         body=SLIDER) -> Rollout:
+    """Run one batched policy on N bodies in lockstep: policy(q (N, J)) -> commands (N, J).
 
     Row i of the policy's output drives mass i (row i of ``qpos0``); the policy sees all N
     positions at every control step, so it may treat each row differently (e.g. one fitted
@@ -212,11 +229,11 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
 
     Parameters
     ----------
-    policy : callable (N, 2) -> (N, 2)
+    policy : callable (N, J) -> (N, J)
         Receives a fresh copy of the positions each step.
-    qpos0 : array of shape (N, 2)
-        Start positions, inside the state space.
-    n_steps, frame_skip, xml_file, chunk_size, n_threads :
+    qpos0 : array of shape (N, J)
+        Start positions, inside the joint ranges.
+    n_steps, frame_skip, xml_file, chunk_size, n_threads, body :
         As for ``batch_rollout``.
 
     Returns
@@ -232,19 +249,20 @@ def batch_policy_rollout(policy, qpos0, n_steps: int, *, frame_skip: int = 10, x
         If any mass's simulation diverges.
     """
     if not callable(policy):
-        raise TypeError(f"policy: expected a callable (N, 2) -> (N, 2), got "
+        raise TypeError(f"policy: expected a callable (N, J) -> (N, J), got "
                         f"{type(policy).__name__}")
     n_steps = check_count(n_steps, "n_steps")
-    n = np.shape(qpos0)[0] if np.ndim(qpos0) == 2 else -1
+    body = body_spec(body)
+    n, j = (np.shape(qpos0)[0] if np.ndim(qpos0) == 2 else -1), body.n_joints
     if n < 1:
-        raise ValueError(f"qpos0: expected shape (N, 2) with N >= 1, got {np.shape(qpos0)}")
+        raise ValueError(f"qpos0: expected shape (N, {j}) with N >= 1, got {np.shape(qpos0)}")
     fleet = _Fleet(n, xml_file=xml_file, frame_skip=frame_skip, chunk_size=chunk_size,
-                   n_threads=n_threads)
+                   n_threads=n_threads, body=body)
     qpos0 = _check_starts(qpos0, n, fleet.low, fleet.high)
     qpos_p = fleet.pad(qpos0, (fleet.low + fleet.high) / 2)
-    positions = np.empty((fleet.padded, n_steps + 1, 2))
-    commands = np.zeros((fleet.padded, n_steps, 2))  # padding rows stay at rest
-    raw_commands = np.zeros((fleet.padded, n_steps, 2))
+    positions = np.empty((fleet.padded, n_steps + 1, j))
+    commands = np.zeros((fleet.padded, n_steps, j))  # padding rows stay at rest
+    raw_commands = np.zeros((fleet.padded, n_steps, j))
     limit = np.empty((fleet.padded, n_steps), dtype=bool)
     with fleet:
         _lockstep(fleet, policy, n, qpos_p, positions, commands, raw_commands, limit)
@@ -259,8 +277,9 @@ def _lockstep(fleet, policy, n, qpos_p, positions, commands, raw_commands, limit
     positions[:, 0] = qpos_p
     for t in range(commands.shape[1]):
         raw = np.asarray(policy(positions[:n, t].copy()), dtype=np.float64)
-        if raw.shape != (n, 2):
-            raise ValueError(f"policy: expected commands of shape ({n}, 2) at step {t}, "
+        if raw.shape != (n, fleet.n_joints):
+            raise ValueError(f"policy: expected commands of shape ({n}, {fleet.n_joints}) "
+                             f"at step {t}, "
                              f"got {raw.shape}")
         if not np.isfinite(raw).all():
             bad = np.flatnonzero(~np.isfinite(raw).all(axis=1))

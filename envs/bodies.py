@@ -29,6 +29,8 @@ class BodySpec:
     """``"slide"`` or ``"hinge"``: every joint's type."""
     hand: str | None = None
     """The site whose position the task's cost is written on; None: the joints' own positions."""
+    speed_unit: str = "m/s"
+    """The unit of a commanded joint velocity."""
 
     @property
     def n_joints(self) -> int:
@@ -40,7 +42,8 @@ SLIDER = BodySpec("slider", "slider.xml", "ifc/Slider-v0", "mass", ("slide_x", "
                   ("vel_x", "vel_y"), ("pos_x", "pos_y"), "slide")
 """The point mass on two slide joints: the task space is its joint space."""
 ARM = BodySpec("arm", "arm.xml", "ifc/Arm-v0", "upper_arm", ("shoulder", "elbow"),
-               ("vel_shoulder", "vel_elbow"), ("pos_shoulder", "pos_elbow"), "hinge", "hand")
+               ("vel_shoulder", "vel_elbow"), ("pos_shoulder", "pos_elbow"), "hinge", "hand",
+               "rad/s")
 """The planar two-link arm: the task is written on its hand's position."""
 
 BODIES = {spec.name: spec for spec in (SLIDER, ARM)}

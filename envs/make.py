@@ -1,13 +1,14 @@
-"""``make_slider``: what ``gymnasium.make("ifc/Slider-v0")`` calls, so that a bad render_mode
-fails when the env is made."""
+"""``make_slider``, ``make_arm``: what ``gymnasium.make("ifc/Slider-v0")`` (and "ifc/Arm-v0") call, so that a
+bad render_mode fails when the env is made."""
 
 from __future__ import annotations
 
 from gymnasium.wrappers import RenderCollection
 
+from .arm import ArmEnv
 from .slider import SliderEnv
 
-__all__ = ["make_slider"]
+__all__ = ["make_slider", "make_arm"]
 
 
 def make_slider(render_mode=None, **kwargs):
@@ -23,3 +24,11 @@ def make_slider(render_mode=None, **kwargs):
     if render_mode == "rgb_array_list":
         return RenderCollection(SliderEnv(render_mode="rgb_array", **kwargs))
     return SliderEnv(render_mode=render_mode, **kwargs)
+
+
+def make_arm(render_mode=None, **kwargs):
+    """The entry point of ifc/Arm-v0: ``ArmEnv(render_mode=render_mode, **kwargs)``, as
+    ``make_slider``."""
+    if render_mode == "rgb_array_list":
+        return RenderCollection(ArmEnv(render_mode="rgb_array", **kwargs))
+    return ArmEnv(render_mode=render_mode, **kwargs)

@@ -36,9 +36,10 @@ class DemonstratorPolicy(GradientPolicy):
 
     @classmethod
     def for_env(cls, env, beta, lam):
-        """The policy with the features and actuator ranges of a SliderEnv (or wrapper)."""
+        """The policy with the features and actuator ranges of a SliderEnv or ArmEnv (or
+        wrapper); the arm's are its ``joint_features``, φ(FK(q)) of the joint angles."""
         base = env.unwrapped
-        return cls(base.features, beta, lam, base.ctrl_range)
+        return cls(getattr(base, "joint_features", base.features), beta, lam, base.ctrl_range)
 
     def raw(self, obs):
         """The unclipped command −λ J(q)ᵀ β at the positions of obs (..., 4) or (..., 2): (..., 2)."""

@@ -12,7 +12,8 @@ from gymnasium.utils import EzPickle
 
 from .errors import UnsupportedRenderModeError
 from .limits import OneMassLimit
-from .model import ACTUATORS, JOINTS, build_model
+from .bodies import SLIDER
+from .model import build_model
 from .observation import observation_space
 from .options import parse_reset_options
 from .render import SceneRenderer
@@ -130,6 +131,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    _body = SLIDER  # which MJCF names to look up (envs.bodies); ArmEnv sets the arm's
 
     def __init__(self, xml_file=None, frame_skip=10, features=None, alpha=1.0,
                  render_mode=None, width=480, height=480, camera="top_down", visual="fast"):
@@ -143,13 +145,14 @@ class SliderEnv(gymnasium.Env, EzPickle):
                 f"render_mode: got {render_mode!r}; SliderEnv supports None or 'rgb_array' "
                 f"(and 'rgb_array_list' through gymnasium.make); it opens no window")
         self._task = CostTask(features, alpha)  # validates features and alpha
-        self.model, self._index = build_model(xml_file, frame_skip)
+        body = self._body
+        self.model, self._index = build_model(xml_file, frame_skip, body)
         if self.model.nq != 2 or self.model.nu != 2:
-            raise ValueError(f"xml_file: expected one mass (nq = nu = 2), got nq = "
+            raise ValueError(f"xml_file: expected one {body.name} (nq = nu = 2), got nq = "
                              f"{self.model.nq}, nu = {self.model.nu}")
         if not self._index.packed:
-            raise ValueError(f"xml_file: expected qpos = {JOINTS} and ctrl = {ACTUATORS} "
-                             f"in that order")
+            raise ValueError(f"xml_file: expected qpos = {body.joints} and ctrl = "
+                             f"{body.actuators} in that order")
         self.data = mujoco.MjData(self.model)
         self.frame_skip = int(frame_skip)
         self.dt = float(self.model.opt.timestep) * self.frame_skip
@@ -157,10 +160,11 @@ class SliderEnv(gymnasium.Env, EzPickle):
         self.metadata = {**self.metadata,
                          "render_fps": round(fps) if abs(fps - round(fps)) < 1e-9 else fps}
 
-        joint_range = self.model.jnt_range[[self.model.joint(j).id for j in JOINTS]]
+        joint_range = self.model.jnt_range[[self.model.joint(j).id for j in body.joints]]
         ctrl_range = self.model.actuator_ctrlrange[[self.model.actuator(a).id
-                                                    for a in ACTUATORS]]
+                                                    for a in body.actuators]]
         self._low, self._high = joint_range[:, 0].copy(), joint_range[:, 1].copy()
+        self._floor = (self._low, self._high)  # the box the floor shows (the arm: its task box)
         self.observation_space = observation_space(self._low, self._high)
         self.action_space = spaces.Box(ctrl_range[:, 0].copy(), ctrl_range[:, 1].copy(),
                                        dtype=np.float64)
@@ -235,7 +239,7 @@ class SliderEnv(gymnasium.Env, EzPickle):
         """Redraw the floor's heat map for the current task, if rendering."""
         if self._scene is not None:  # the image is None without a task: a plain floor
             rows, cols = self._scene.texture_shape
-            self._scene.set_cost(self._task.image(self._low, self._high, cols, rows))
+            self._scene.set_cost(self._task.image(*self._floor, cols, rows))
 
     def step(self, action):
         """Hold the commanded velocity for frame_skip physics steps: (obs (4,), r, False, False,
@@ -243,7 +247,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (2,):
             raise ValueError(f"action: expected shape (2,) (commanded velocities of "
-                             f"{ACTUATORS}, m/s), got shape {action.shape}")
+                             f"{self._body.actuators}, {self._body.speed_unit}), got shape "
+                             f"{action.shape}")
         x, y = action.tolist()
         lo_x, hi_x, lo_y, hi_y = self._ctrl_bounds
         if lo_x <= x <= hi_x and lo_y <= y <= hi_y:

@@ -20,6 +20,7 @@ from gymnasium.vector.utils import batch_space
 
 from .checks import check_count
 from .errors import UnsupportedRenderModeError
+from .bodies import SLIDER
 from .multi import MultiSlider
 from .observation import observation_space, observe
 from .options import parse_reset_options
@@ -59,6 +60,7 @@ class SliderVectorEnv(VectorEnv, EzPickle):
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    _body = SLIDER  # which body (envs.bodies); ArmVectorEnv sets the arm
 
     def __init__(self, num_envs=1, max_episode_steps=100, xml_file=None, frame_skip=10,
                  features=None, alpha=1.0, render_mode=None):
@@ -78,7 +80,8 @@ class SliderVectorEnv(VectorEnv, EzPickle):
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = None
-        self.sim = MultiSlider(self.num_envs, xml_file=xml_file, frame_skip=frame_skip)
+        self.sim = MultiSlider(self.num_envs, xml_file=xml_file, frame_skip=frame_skip,
+                               body=self._body)
         self.dt = self.sim.dt
         self.single_observation_space = observation_space(self.sim.low, self.sim.high)
         self.single_action_space = spaces.Box(self.sim.ctrl_low, self.sim.ctrl_high,

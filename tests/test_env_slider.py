@@ -39,7 +39,7 @@ def unstable_xml(tmp_path):
 # ---------------------------------------------------------------- registration and API checks
 
 def test_ids_are_registered_once_and_reimport_is_idempotent():
-    assert IFC_IDS == ["ifc/Slider-v0"]
+    assert IFC_IDS == ["ifc/Arm-v0", "ifc/Slider-v0"]
     spec = gym.spec("ifc/Slider-v0")
     assert spec.entry_point == "ifc_bench.envs.make:make_slider"
     assert spec.vector_entry_point == "ifc_bench.envs.vector:SliderVectorEnv"
