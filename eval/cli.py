@@ -14,7 +14,7 @@ from . import pipeline
 from .beyond import SECTIONS
 from .beyond.robustness import n_points
 from .beyond.run import run_section
-from .body import Body
+from .body import Body, body_features
 from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
@@ -77,6 +77,12 @@ def _scaling_note(demonstrator, ctrl_range):
               f"{demonstrator.scale:.4g} to the default dictionary's margin", file=sys.stderr)
 
 
+def _body(args, config: Config) -> Body:
+    """The --body to record on, with its joint-state features on the default RBF grid."""
+    return Body(body_features(args.body, RBFFeatures()), lam=config.lam,
+                n_steps=config.n_steps, body=args.body)
+
+
 def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
     if figures:
         make_figures(out)
@@ -125,14 +131,14 @@ def _run(args):
         if args.dictionary is None:
             config = _config(args)
         else:
-            ctrl_range = Body.ctrl_range()    # compiles the MJCF: only for --dictionary
+            ctrl_range = Body.ctrl_range(args.body)  # compiles the MJCF: only for --dictionary
             demonstrator = _demonstrator(args, Config.lam, ctrl_range)
             config = _config(args, demonstrator.dictionary.shape[1])
             _scaling_note(demonstrator, ctrl_range)
     if args.command == "record":
         progress = Progress(1)
         claim(args.out.parent)
-        dataset = pipeline.record(config, demonstrator=demonstrator)
+        dataset = pipeline.record(config, _body(args, config), demonstrator=demonstrator)
         save_dataset(args.out, dataset)
         progress(f"recorded {len(dataset)} demonstrations → {args.out}")
     elif args.command == "fit":
@@ -155,7 +161,7 @@ def _run(args):
         progress = Progress(1 + fit_messages(config) + evaluate_messages(config) + 1
                             + (not args.no_videos) + 1)
         with staged_directory(args.out, force=args.force) as stage:
-            dataset = pipeline.record(config, demonstrator=demonstrator)
+            dataset = pipeline.record(config, _body(args, config), demonstrator=demonstrator)
             save_dataset(stage / "demos.npz", dataset)
             progress(f"recorded {len(dataset)} demonstrations")
             fitted = pipeline.fit(dataset, config, progress)

@@ -8,8 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ifc_bench.envs.bodies import BODIES, SLIDER
 from ifc_bench.ifc import RBFFeatures, Trajectory, unexplained
 
+from .body import body_features, joint_range
 from .files import DatasetError, atomic_write, read_npz
 from .schema import (Array, Value, check_arrays, expect_object, fail, position_range,
                      read_header)
@@ -24,7 +26,7 @@ class DemoDataset:
     """N demonstrations of T transitions each, recorded from the MuJoCo body."""
 
     positions: np.ndarray
-    """Joint positions q_0..q_T, shape (N, T + 1, 2)."""
+    """Joint positions q_0..q_T, shape (N, T + 1, 2) (the arm's joint angles, rad)."""
     commands: np.ndarray
     """Velocity commands sent (after clipping to ctrlrange), shape (N, T, 2)."""
     limit: np.ndarray
@@ -43,6 +45,8 @@ class DemoDataset:
     """RBFFeatures arguments: grid, sigma, low, high."""
     meta: dict
     """env_id, seed, primitive names, package versions and anything else, JSON-serializable."""
+    body: str = SLIDER.name
+    """The body recorded on (``envs.bodies``): ``"slider"`` or ``"arm"``."""
 
     def __post_init__(self):
         n, t1, s = np.shape(self.positions)
@@ -58,6 +62,8 @@ class DemoDataset:
         for name in ("limit", "clipped"):
             if np.asarray(getattr(self, name)).dtype != bool:
                 raise DatasetError(f"{name}: expected bool, got {np.asarray(getattr(self, name)).dtype}")
+        if self.body not in BODIES:
+            raise DatasetError(f"body: expected one of {sorted(BODIES)}, got {self.body!r}")
         if not (np.isfinite(self.lam) and self.lam > 0 and np.isfinite(self.dt) and self.dt > 0):
             raise DatasetError(f"lam, dt: expected finite values > 0, got {self.lam}, {self.dt}")
         if np.shape(self.dictionary)[0] != self.make_features().n_features:
@@ -73,8 +79,9 @@ class DemoDataset:
         return unexplained(self.limit, self.clipped)
 
     def make_features(self):
-        """The RBFFeatures the dictionary is expressed on."""
-        return RBFFeatures(**self.features)
+        """φ of the joint state: the RBFFeatures the dictionary is expressed on, composed with
+        the arm's kinematics for the arm (``body_features``)."""
+        return body_features(self.body, RBFFeatures(**self.features))
 
     def trajectory(self, i, positions=None):
         """Demonstration i as an ifc.Trajectory (optionally with replaced positions)."""
@@ -88,7 +95,8 @@ _ARRAYS = ("positions", "commands", "limit", "clipped", "coefficients", "diction
 def save_dataset(path, dataset: DemoDataset):
     """Write ``dataset`` to ``path`` (.npz): to a temporary file first, then renamed."""
     header = {"schema_version": SCHEMA_VERSION, "lam": dataset.lam, "dt": dataset.dt,
-              "features": _jsonable(dataset.features), "meta": dataset.meta}
+              "features": _jsonable(dataset.features), "meta": dataset.meta,
+              "body": dataset.body}
     return atomic_write(path, lambda f: np.savez(
         f, header=np.array(json.dumps(header, sort_keys=True)),
         **{name: getattr(dataset, name) for name in _ARRAYS}))
@@ -104,12 +112,21 @@ def load_dataset(path) -> DemoDataset:
     dt = Value("number", above=0).check(path, "header.dt", header["dt"])
     features = _check_features(path, header["features"])
     meta = _check_meta(path, header["meta"])
-    check_arrays(path, contents, _array_specs(contents, features))
+    body = _check_body(path, header.get("body", SLIDER.name))  # files before the arm: slider
+    check_arrays(path, contents, _array_specs(contents, features, body))
     try:
         return DemoDataset(**{name: contents[name] for name in _ARRAYS}, lam=float(lam),
-                           dt=float(dt), features=features, meta=meta)
+                           dt=float(dt), features=features, meta=meta, body=body)
     except (DatasetError, ValueError, TypeError, KeyError) as exc:
         raise DatasetError(f"{path}: {exc}") from None
+
+
+def _check_body(path, body):
+    """The header's body: the name of one of ``envs.bodies.BODIES``."""
+    Value("text").check(path, "header.body", body)
+    if body not in BODIES:
+        raise fail(path, "header.body", f"one of {sorted(BODIES)}", repr(body))
+    return body
 
 
 def _check_features(path, features):
@@ -151,11 +168,13 @@ def _check_meta(path, meta):
     return dict(meta)
 
 
-def _array_specs(contents, features):
+def _array_specs(contents, features, body=SLIDER.name):
     """Each array's Array: shapes follow positions (N, T + 1, 2), the features' F and the
-    dictionary's K; positions lie in the features' box, widened by POSITION_MARGIN."""
+    dictionary's K; positions lie in the features' box (the arm's: its joint ranges),
+    widened by POSITION_MARGIN."""
     n_features = int(np.prod(features["grid"]))
-    specs = {"positions": Array("real", (None, None, 2), **position_range(features))}
+    box = features if body == SLIDER.name else joint_range(body)
+    specs = {"positions": Array("real", (None, None, 2), **position_range(box))}
     shape = np.shape(contents.get("positions"))
     n, t1 = shape[:2] if len(shape) == 3 else (None, None)
     t = None if t1 is None else t1 - 1

@@ -6,6 +6,8 @@ import argparse
 import math
 from pathlib import Path
 
+from ifc_bench.envs.bodies import BODIES
+
 from .beyond import SECTIONS
 from .config import QUICK
 from .schema import CONFIG_FIELDS, NOISE_LEVEL
@@ -102,6 +104,19 @@ def _dictionary_option(parser):
                              "if its speeds exceed the actuators' range")
 
 
+def _body_name(text):
+    if text not in BODIES:
+        raise argparse.ArgumentTypeError(f"--body: expected one of {', '.join(sorted(BODIES))}, "
+                                         f"got {text!r}")
+    return text
+
+
+def _body_option(parser):
+    parser.add_argument("--body", type=_body_name, default="slider", metavar="BODY",
+                        help="the MuJoCo body: slider (default, ifc/Slider-v0) or arm "
+                             "(ifc/Arm-v0, the tasks on its hand)")
+
+
 def _dataset_option(parser):
     parser.add_argument("--dataset", type=Path, default=Path("results/demos.npz"),
                         help="the dataset 'ifc-bench record' wrote (default results/demos.npz)")
@@ -120,11 +135,13 @@ def build_parser(version="unknown"):
     p.add_argument("--force", action="store_true",
                    help="replace --out even if it is a file or a folder ifc-bench did not make")
     p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _body_option(p)
     _dictionary_option(p)
     _config_options(p)
     p = sub.add_parser("record", help="record the training demonstrations")
     p.add_argument("--out", type=Path, default=Path("results/demos.npz"),
                    help="the dataset file to write (default results/demos.npz)")
+    _body_option(p)
     _dictionary_option(p)
     _config_options(p)
     p = sub.add_parser("fit", help="fit the learners on a dataset")

@@ -21,6 +21,7 @@ from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
 __all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
 
 ENV_ID = "ifc/Slider-v0"
+"""The default body's env id (a dataset's meta names its own body's)."""
 
 
 def versions():
@@ -39,8 +40,9 @@ def record(config: Config, body=None, demonstrator: DemonstratorDictionary | Non
     """Record the training demonstrations on the MuJoCo body through the batched path.
 
     The demonstrator mixes the atoms of ``demonstrator`` (default: ``default_demonstrator``,
-    the PRIMITIVES); their names and provenance go into the dataset's meta. Its tasks and
-    starts are stream ``RECORD``.
+    the PRIMITIVES) on the task box; their names and provenance go into the dataset's meta.
+    Its tasks and start points are stream ``RECORD``; ``body`` (default the slider) says
+    which body, the dataset records it.
     """
     features = RBFFeatures()
     if demonstrator is None:
@@ -48,15 +50,15 @@ def record(config: Config, body=None, demonstrator: DemonstratorDictionary | Non
     dictionary = demonstrator.dictionary
     rng = streams.generator(config.seed, streams.RECORD)
     coefficients = sample_mixtures(rng, config.n_train, dictionary.shape[1])
-    starts = rng.uniform(0, 1, (config.n_train, 2))
     body = body or Body(features, lam=config.lam, n_steps=config.n_steps)
+    starts = body.starts(rng.uniform(0, 1, (config.n_train, 2)))
     run = body.run_betas(mix(dictionary, coefficients), starts)
-    return DemoDataset(
+    return DemoDataset(body=body.name,
         positions=run.positions, commands=run.commands, limit=run.limit, clipped=run.clipped,
         coefficients=coefficients, dictionary=dictionary, lam=config.lam, dt=run.dt,
         features={"grid": features.grid, "sigma": features.sigma,
                   "low": features.low.tolist(), "high": features.high.tolist()},
-        meta={"env_id": ENV_ID, "seed": config.seed, "primitives": list(demonstrator.names),
+        meta={"env_id": body.spec.env_id, "seed": config.seed, "primitives": list(demonstrator.names),
               "dictionary": demonstrator.provenance(),
               "velocity_response": [float(h) for h in body.response],
               "versions": versions()})

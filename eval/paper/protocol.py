@@ -70,10 +70,11 @@ def protocol(train: DemoDataset, config: Config, body) -> Protocol:
     n_test, n_new = config.n_test, config.n_new_starts
     rng = streams.generator(config.seed, streams.PROTOCOL)
     test_coefficients = sample_mixtures(rng, n_test, dictionary.shape[1])
-    train_eval_starts = rng.uniform(0, 1, (len(train), 2))
-    test_eval_starts = rng.uniform(0, 1, (n_test, 2))
-    demo_starts = rng.uniform(0, 1, (n_test, 2))
-    new_starts = rng.uniform(0, 1, (n_test, n_new, 2)).reshape(-1, 2)
+    # start points uniform in the task box; the body's start states put them there
+    train_eval_starts = body.starts(rng.uniform(0, 1, (len(train), 2)))
+    test_eval_starts = body.starts(rng.uniform(0, 1, (n_test, 2)))
+    demo_starts = body.starts(rng.uniform(0, 1, (n_test, 2)))
+    new_starts = body.starts(rng.uniform(0, 1, (n_test, n_new, 2)).reshape(-1, 2))
     test_betas = mix(dictionary, test_coefficients)
     return Protocol(
         test_coefficients, test_betas, train_eval_starts, test_eval_starts, demo_starts,

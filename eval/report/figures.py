@@ -11,6 +11,7 @@ from ifc_bench.ifc import match_atoms
 from ..models import model_key
 from ..paper import METHODS, error_key
 from ..plotting import METHOD_LABELS, plt, save_figure
+from .joint_paths import JOINT_FIGURE, figure_joint_paths
 from .results_dir import ResultsDir
 
 __all__ = ["FIGURES", "make_figures"]
@@ -20,6 +21,7 @@ FIGURES = {
     "fig2_reproductions.png": "Figure 2: demonstrations and their reproduction (4.1)",
     "fig3_imitators.png": "Figure 3: one task, three imitators",
     "fig4_errors.png": "Error distributions of experiment 4.2",
+    JOINT_FIGURE: "The arm's joint-space paths (4.2, one task)",
 }
 """File name → title, in report order."""
 
@@ -91,9 +93,9 @@ def figure_reproductions(res: ResultsDir, path):
     axes = np.atleast_2d(axes).reshape(2, n)
     for j in range(n):
         for r, (beta, traj, color, label) in enumerate((
-                (res.dataset.dictionary @ coefficients[j], res.example("4.1", "demonstrator")[j],
-                 "black", "demonstrator"),
-                (d_hat @ coefficients[j], res.example("4.1", "imitator")[j], "tab:orange",
+                (res.dataset.dictionary @ coefficients[j],
+                 res.trajectory("4.1", "demonstrator")[j], "black", "demonstrator"),
+                (d_hat @ coefficients[j], res.trajectory("4.1", "imitator")[j], "tab:orange",
                  "imitator (4.1)"))):
             values = res.cost_map(beta)
             im = _show_map(axes[r, j], values, np.abs(values).max() or 1.0)
@@ -125,13 +127,13 @@ def figure_imitators(res: ResultsDir, path, task=0):
             im = _show_map(ax, values, vmax)
             _axes_style(ax)
             if r == 0:
-                _draw_trajectory(ax, res.example(key, "same_start")[task], color)
+                _draw_trajectory(ax, res.trajectory(key, "same_start")[task], color)
                 ax.set_title(f"{label}\n(demonstrator's start)", fontsize=9)
             else:
-                for q in res.example("demonstrator", "new_start")[task]:
+                for q in res.trajectory("demonstrator", "new_start")[task]:
                     if key != "demonstrator":
                         ax.plot(q[:, 0], q[:, 1], ":", color="black", lw=1.0)
-                for q in res.example(key, "new_start")[task]:
+                for q in res.trajectory(key, "new_start")[task]:
                     _draw_trajectory(ax, q, color)
                 ax.set_title(f"{label}\n(new starts; dotted: demonstrator)", fontsize=9)
             ax.set_xlabel("x (m)")
@@ -187,4 +189,7 @@ def make_figures(results_dir, out_dir=None):
     for name, make in zip(FIGURES, makers):
         make(res, out / name)
         paths.append(out / name)
+    if res.dataset.body != "slider":  # the joint space is the task space on the slider
+        figure_joint_paths(res, out / JOINT_FIGURE)
+        paths.append(out / JOINT_FIGURE)
     return paths

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ifc_bench.ifc import CostFunction
+from ifc_bench.ifc import CostFunction, RBFFeatures
 
 from ..dataset import load_dataset
 from ..files import DatasetError
@@ -33,6 +33,7 @@ class ResultsDir:
         self.results, self.config = load_results(self.path / "results.json")
         self.dataset = load_dataset(self.path / "demos.npz")
         self.features = self.dataset.make_features()
+        self.task_features = RBFFeatures(**self.dataset.features)  # the cost maps' box
         fitted = load_models(self.path / "models.npz", self.config, self.dataset)
         self.models = {model_key(i, name): level[name]
                        for i, level in enumerate(fitted) for name in DICTIONARIES}
@@ -42,6 +43,16 @@ class ResultsDir:
         """The example array ``samples.example_key(*path)``."""
         return self.samples[example_key(*path)]
 
+    def trajectory(self, *path):
+        """An example trajectory in the task box: the positions (..., T + 1, 2) of
+        ``example(*path)``, the arm's mapped to its hand (``to_task``)."""
+        return self.to_task(self.example(*path))
+
+    def to_task(self, q):
+        """Joint states (..., 2) as task-box points: the slider's as they are, the arm's hand."""
+        forward = getattr(self.features, "forward", None)
+        return q if forward is None else forward(q)
+
     def cost_map(self, beta):
-        """Cost on a grid over [0, 1]², (res, res) indexed [iy, ix]."""
-        return CostFunction(self.features, beta).grid_values(_RESOLUTION)
+        """Cost on a grid over the task box [0, 1]², (res, res) indexed [iy, ix]."""
+        return CostFunction(self.task_features, beta).grid_values(_RESOLUTION)
