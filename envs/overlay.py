@@ -10,6 +10,8 @@ import numpy as np
 
 from ifc_bench.ifc import RBFFeatures
 
+from .bodies import SLIDER, body_spec
+from .kinematics import arm_kinematics
 from .model import build_multi_model
 from .render import SceneRenderer
 from .task import cost_image
@@ -38,7 +40,7 @@ def _as_rgba(color) -> np.ndarray:
 def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None = None, *,
                    beta=None, features=None, cost_grid=None, width: int = 480,
                    height: int = 480, visual: str = "fast", camera: str = "top_down",
-                   trails: bool = True, xml_file=None) -> Iterator[np.ndarray]:
+                   trails: bool = True, xml_file=None, body=SLIDER) -> Iterator[np.ndarray]:
     """Replay several trajectories together, one mass each: yields frames lazily, one per step.
 
     Kinematic replay (qpos set, ``mj_forward``, render) in one model with a mass per
@@ -60,7 +62,10 @@ def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None =
     trails : bool
         Draw each mass's path so far.
     xml_file : path, optional
-        Slider MJCF (default the shipped one).
+        The body's MJCF (default the shipped one).
+    body : str or envs.bodies.BodySpec
+        ``"slider"`` (default) or ``"arm"``: the trajectories are then joint angles, the cost
+        is drawn on the task box ``features`` span and the trails follow the hands.
 
     Yields
     ------
@@ -81,7 +86,8 @@ def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None =
         raise ValueError(f"colors: expected one per trajectory ({len(paths)}), got {len(rgba)}")
     if colors is None:
         rgba = [rgba[k % len(rgba)] for k in range(len(paths))]
-    shared, index = build_multi_model(len(paths), xml_file)
+    spec = body_spec(body)
+    shared, index = build_multi_model(len(paths), xml_file, body=spec)
     model = copy.copy(shared)  # the cached model stays untouched
     for k, geom in enumerate(index.geom):
         material = model.geom_matid[geom]
@@ -94,12 +100,15 @@ def render_overlay(trajectories: Sequence[np.ndarray], colors: Iterable | None =
         if beta is not None:
             features = RBFFeatures() if features is None else features
             rows, cols = scene.texture_shape
-            low, high = model.jnt_range[_joint_ids(model, index)].T
+            low, high = (model.jnt_range[_joint_ids(model, index)].T if spec.hand is None
+                         else (features.low, features.high))
             cost = cost_image(features, beta, low, high, cols, rows)
         else:
             cost = np.flipud(np.asarray(cost_grid, dtype=float))
         scene.set_cost(cost)
-    return _replay(scene, model, index, paths, rgba, trails)
+    lines = paths if spec.hand is None else [arm_kinematics(xml_file, spec).forward(p)
+                                             for p in paths]
+    return _replay(scene, model, index, paths, rgba, trails, lines)
 
 
 def _joint_ids(model, index):
@@ -107,7 +116,7 @@ def _joint_ids(model, index):
     return np.array([np.flatnonzero(model.jnt_qposadr == a)[0] for a in index.qpos[0]])
 
 
-def _replay(scene, model, index, paths, rgba, trails):
+def _replay(scene, model, index, paths, rgba, trails, hands):
     """The frames of render_overlay, one per step, closing the GL context at the end."""
     data = mujoco.MjData(model)
     n_frames = max(len(p) for p in paths)
@@ -118,7 +127,7 @@ def _replay(scene, model, index, paths, rgba, trails):
             qpos = np.stack([p[s] for p, s in zip(paths, steps)])
             data.qpos[index.qpos.reshape(-1)] = qpos.reshape(-1)
             mujoco.mj_forward(model, data)
-            lines = [(p[:s + 1], c) for p, s, c in zip(paths, steps, trail_rgba)] if trails else ()
+            lines = [(p[:s + 1], c) for p, s, c in zip(hands, steps, trail_rgba)] if trails else ()
             yield scene.render(data, lines)
     finally:
         scene.close()

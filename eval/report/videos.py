@@ -67,12 +67,12 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
         beta = res.example("beta")[task]
         mp4 = out / f"{stem}.mp4"
         write_video(mp4, render_overlay(paths, colors, beta=beta,
-                                        features=res.features, width=width, height=height,
-                                        visual=visual), fps=fps)
+                                        features=res.task_features, width=width, height=height,
+                                        visual=visual, body=res.dataset.body), fps=fps)
         # The GIF preview: half size, every other frame.
         frames = render_overlay([p[::2] for p in paths], colors, beta=beta,
-                                features=res.features, width=width // 4 * 2,
-                                height=height // 4 * 2, visual=visual)
+                                features=res.task_features, width=width // 4 * 2,
+                                height=height // 4 * 2, visual=visual, body=res.dataset.body)
         write_video(out / f"{stem}.gif", frames, fps=max(1, fps // 2))
         made += [mp4, out / f"{stem}.gif"]
     return made
