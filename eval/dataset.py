@@ -83,6 +83,11 @@ class DemoDataset:
         the arm's kinematics for the arm (``body_features``)."""
         return body_features(self.body, RBFFeatures(**self.features))
 
+    def state_box(self) -> dict:
+        """``{"low", "high"}`` of the states positions hold: the features' box on the slider,
+        the joint ranges on the arm (``schema.position_range`` widens it)."""
+        return self.features if self.body == SLIDER.name else joint_range(self.body)
+
     def trajectory(self, i, positions=None):
         """Demonstration i as an ifc.Trajectory (optionally with replaced positions)."""
         return Trajectory(self.positions[i] if positions is None else positions,

@@ -66,3 +66,17 @@ def test_a_bad_body_is_one_line_and_exit_2(capsys, tmp_path):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--body" in err and "arm, slider" in err
     assert not (tmp_path / "d.npz").exists()
+
+
+def test_reproduce_on_the_arm_end_to_end(tmp_path):
+    """A tiny run: every file written, validated on reading, naming the arm; the figures too."""
+    out = tmp_path / "arm"
+    assert cli.main(["reproduce", "--body", "arm", "--no-videos", "--quick", "--n-train", "8",
+                     "--n-steps", "12", "--n-test", "2", "--noise", "0", "--out",
+                     str(out)]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["dataset"]["env_id"] == "ifc/Arm-v0"
+    assert load_dataset(out / "demos.npz").body == "arm"
+    for name in ("fig2_reproductions.png", "fig3_imitators.png", "fig5_joint_paths.png"):
+        assert (out / name).stat().st_size > 0
+    assert "fig5_joint_paths.png" in (out / "report.md").read_text()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..files import finite_json
+from ..files import DatasetError, finite_json
 from ..output import update_json
 from . import SECTIONS
 from .source import Reproduction
@@ -21,6 +21,10 @@ def run_section(name, results_dir, quick=False, progress=None):
     if name not in SECTIONS:
         raise ValueError(f"name: expected one of {list(SECTIONS)}, got {name!r}")
     rep = Reproduction(results_dir)
+    if rep.dataset.body != "slider":  # they re-record and re-run on the slider's Body
+        raise DatasetError(f"{rep.path}: recorded on the {rep.dataset.body}; the experiments "
+                           f"beyond the paper run on the slider only (ifc-bench reproduce "
+                           f"--body slider)")
     say = progress or (lambda message: None)
     entry = SECTIONS[name]
     section = entry.run(rep, quick=quick, progress=say)

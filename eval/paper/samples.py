@@ -78,7 +78,7 @@ def _entries(config: Config, dataset):
     n, n41, n_new = (min(N_EXAMPLES, config.n_test), min(N_EXAMPLES, config.n_train),
                      config.n_new_starts)
     n_features, n_atoms = dataset.dictionary.shape
-    box = position_range(dataset.features)
+    box = position_range(dataset.state_box())
     t1 = config.n_steps + 1
     same, new = Array("real", (n, t1, 2), **box), Array("real", (n, n_new, t1, 2), **box)
     entries = {example_key("beta"): Array("real", (n, n_features)),
