@@ -71,8 +71,8 @@ def test_a_bad_body_is_one_line_and_exit_2(capsys, tmp_path):
 def test_reproduce_on_the_arm_end_to_end(tmp_path):
     """A tiny run: every file written, validated on reading, naming the arm; the figures too."""
     out = tmp_path / "arm"
-    assert cli.main(["reproduce", "--body", "arm", "--no-videos", "--quick", "--n-train", "8",
-                     "--n-steps", "12", "--n-test", "2", "--noise", "0", "--out",
+    assert cli.main(["reproduce", "--body", "arm", "--no-videos", "--quick", "--n-train", "12",
+                     "--n-steps", "20", "--n-test", "2", "--noise", "0", "--out",
                      str(out)]) == 0
     results = json.loads((out / "results.json").read_text())
     assert results["dataset"]["env_id"] == "ifc/Arm-v0"
