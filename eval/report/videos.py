@@ -83,11 +83,11 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
         panel = FramePanel([f"Example task {task + 1}", f"from {_WHERE[kind]}"], entries,
                            dt=dt, n_frames=n_frames, height=height)
         scenes = render_overlay(paths, colors, beta=res.example("beta")[task],
-                                features=res.features, width=width, height=height,
-                                visual=visual)
+                                features=res.task_features, width=width, height=height,
+                                visual=visual, body=res.dataset.body)
         last = []
 
-        def frames(scenes=scenes, demonstrator=paths[-1], panel=panel, last=last):
+        def frames(scenes=scenes, demonstrator=res.to_task(paths[-1]), panel=panel, last=last):
             for t, scene in enumerate(scenes):
                 frame = panel.compose(scene, t, demonstrator[min(t, len(demonstrator) - 1)])
                 last[:] = [frame]
