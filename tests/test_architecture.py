@@ -19,6 +19,7 @@ EVAL_LAYERS = {
     "eval.options": 5,
     "eval.report": 4,
     "eval.beyond": 3,
+    "eval.sweep": 3,
     "eval.pipeline": 2,
     "eval.paper": 1,
 }
@@ -159,6 +160,21 @@ def test_eval_imports_run_down_its_floors():
               for target, _, line in _edges(name)
               if target.startswith("eval") and _floor(target) > _floor(name)]
     assert not upward
+
+
+def test_only_the_sweep_engine_imports_dask():
+    """``ifc-bench reproduce`` needs no Dask: dask is imported in eval.sweep.engine alone, and
+    there only inside functions (so that importing the engine costs nothing)."""
+    wrong = [f"{name}:{line} imports {target}" for name in MODULES
+             for target, _, line in _imports(name)
+             if target.split(".")[0] in ("dask", "distributed") and name != "eval.sweep.engine"]
+    assert not wrong
+    tree = ast.parse(MODULES["eval.sweep.engine"][0].read_text())
+    top = [node for node in tree.body if isinstance(node, (ast.Import, ast.ImportFrom))]
+    assert not [n.lineno for n in top
+                if any(a.name.split(".")[0] in ("dask", "distributed") for a in n.names)
+                or (isinstance(n, ast.ImportFrom) and (n.module or "").split(".")[0]
+                    in ("dask", "distributed"))]
 
 
 def test_every_module_is_small_and_says_what_it_holds():

@@ -1,0 +1,88 @@
+"""A sweep's figure (each method's error against each axis, with bands) and its report section."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..files import atomic_write
+from ..plotting import METHOD_LABELS, panel_row, plt
+from .aggregate import METRICS, along
+
+__all__ = ["FIGURE", "plot_sweep", "report_section", "write_report"]
+
+FIGURE = "fig_sweep.png"
+_AXIS_LABELS = {"noise": "observation noise σ (state units)", "n_train": "training demonstrations N",
+                "n_steps": "control steps per trajectory T", "n_components": "primitives K"}
+_METRIC_LABELS = {"field_error": "policy-field error", "new_start_rel_l2": "new-start rel L2"}
+
+
+def _swept(sweep):
+    return [a for a in _AXIS_LABELS if len(sweep["axes"][a]) > 1]
+
+
+def plot_sweep(sweep, path, metric="field_error"):
+    """One panel per swept axis, the others at the base: each method's mean over seeds with
+    its 95% band; one panel of the methods at the base point if no axis is swept."""
+    axes = list(sweep.get("curves") or {}) or _swept(sweep) or ["noise"]
+    fig, panels = panel_row(len(axes), 5.2)
+    for ax, axis in zip(panels, axes):
+        curve = along(sweep, axis)
+        x = np.array([g[axis] for g in curve], dtype=float)
+        for method in sweep["methods"]:
+            bands = [g[metric][method] for g in curve]
+            if not bands or any(b["mean"] is None for b in bands):
+                continue
+            line, = ax.plot(x, [b["mean"] for b in bands], "o-",
+                            label=METHOD_LABELS.get(method, method.replace("_", " ")))
+            ax.fill_between(x, [b["ci95"][0] for b in bands], [b["ci95"][1] for b in bands],
+                            color=line.get_color(), alpha=0.2)
+        if axis == "noise":
+            ax.set_xscale("symlog", linthresh=1e-4)
+        elif len(x) and x.min() > 0 and x.max() / x.min() > 5:
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(_AXIS_LABELS[axis])
+        ax.set_ylabel(f"{_METRIC_LABELS[metric]} (mean over test tasks)")
+        others = ", ".join(f"{k} = {v:g}" for k, v in sweep["base"].items() if k != axis)
+        ax.set_title(others, fontsize=9)
+        ax.grid(alpha=0.3)
+    panels[0].legend(fontsize=8)
+    n_seeds = max((len(g["seeds"]) for g in sweep["groups"]), default=0)
+    fig.suptitle(f"Sweep: 4.2's {_METRIC_LABELS[metric]}; bands: 95% t-interval over "
+                 f"{n_seeds} seed(s)")
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=110))
+    plt.close(fig)
+
+
+def _fmt(band):
+    if band["mean"] is None:
+        return "n/a"
+    return f"{band['mean']:.3g} [{band['ci95'][0]:.3g}, {band['ci95'][1]:.3g}]"
+
+
+def report_section(sweep) -> str:
+    """The report's sweep section, markdown: per group, each method's mean over seeds and its
+    95% t-interval, for both metrics."""
+    lines = ["## Sweep", "",
+             f"{sweep['n_completed']} of {sweep['n_cells']} cells completed"
+             + (f"; failed: {', '.join(sweep['failed'])} (tracebacks in failed/)"
+                if sweep["failed"] else "") + f". Preset: {sweep['preset'] or 'none'}. Each "
+             "value is the mean over seeds of a cell's mean over its test tasks, with the 95% "
+             "t-interval across seeds.", "", f"![sweep]({FIGURE})", ""]
+    for metric in METRICS:
+        lines += [f"### {_METRIC_LABELS[metric]}", "",
+                  "| σ | N | T | K | seeds | " + " | ".join(sweep["methods"]) + " |",
+                  "| --- " * (5 + len(sweep["methods"])) + "|"]
+        for g in sweep["groups"]:
+            lines.append(f"| {g['noise']:g} | {g['n_train']} | {g['n_steps']} | "
+                         f"{g['n_components']} | {len(g['seeds'])} | "
+                         + " | ".join(_fmt(g[metric][m]) for m in sweep["methods"]) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_report(folder, sweep):
+    """The folder's report.md with its sweep section, and the figure beside it."""
+    plot_sweep(sweep, folder / FIGURE)
+    text = "# ifc-bench sweep\n\n" + report_section(sweep) + "\n"
+    atomic_write(folder / "report.md", lambda f: f.write(text.encode()))
