@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -26,6 +27,10 @@ from .paper import evaluate_messages, fit_messages
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .schema import load_results
+from .sweep import product_grid
+from .sweep.engine import dask_available
+from .sweep.presets import PRESETS
+from .sweep.run import run_sweep
 
 __all__ = ["main"]
 
@@ -91,7 +96,62 @@ def _needs_rendering(args) -> bool:
     return args.command == "video" or (args.command == "reproduce" and not args.no_videos)
 
 
+class CellsFailed(Exception):
+    """Some cells of a sweep raised: named on stderr, exit code 1, the others are stored."""
+
+
+def _sweep_grid(args):
+    """The sweep's Grid: a preset around the options' sizes, or the product of the axes."""
+    sizes = dict(QUICK) if args.quick else {}
+    if args.n_test is not None:
+        sizes["n_test"] = args.n_test
+    base = Config(**sizes)
+    if args.preset is not None:
+        given = [o for o, v in (("--seeds", args.seeds), ("--noise", args.noise),
+                                ("--n-train", args.n_train), ("--n-steps", args.n_steps),
+                                ("--n-components", args.n_components)) if v is not None]
+        if given:
+            raise UsageError(f"--preset: {args.preset} fixes the axes; expected none of "
+                             f"{', '.join(given)} with it")
+        return PRESETS[args.preset](base, args.quick)
+    try:
+        return product_grid(args.seeds or (0,), args.noise or base.noise_levels,
+                            args.n_train or (base.n_train,), args.n_steps or (base.n_steps,),
+                            args.n_components or (base.n_components,), n_test=base.n_test,
+                            n_new_starts=base.n_new_starts, n_init=base.n_init)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _sweep(args):
+    """``ifc-bench sweep``: the grid's missing cells on Dask, then sweep.json and the report."""
+    if not dask_available():
+        raise UsageError("sweep: needs dask.distributed, which is not installed; install it "
+                         "with pip install 'ifc-bench[cluster]'")
+    grid = _sweep_grid(args)
+    progress = Progress(1, eta=True)
+
+    def started(info):
+        progress.total, progress.start = max(info["n_missing"], 1), time.perf_counter()
+        print(f"ifc-bench: sweep: {info['n_cells']} cells, {info['n_cells'] - info['n_missing']}"
+              f" already done, {info['n_missing']} to run"
+              + ("" if info["n_workers"] is None else f" on {info['n_workers']} worker"
+                 + "s" * (info["n_workers"] != 1))
+              + f" → {args.out}", file=sys.stderr)
+    run, _ = run_sweep(grid, args.out, scheduler=args.scheduler, n_workers=args.workers,
+                       progress=progress, started=started)
+    progress.close()
+    print(f"ifc-bench: sweep → {args.out / 'sweep.json'}, {args.out / 'report.md'}",
+          file=sys.stderr)
+    if run is not None and run.failed:
+        raise CellsFailed(f"{len(run.failed)} of {run.n_cells} cells failed: "
+                          f"{', '.join(run.failed)}; their configs and tracebacks are in "
+                          f"{args.out / 'failed'}/")
+
+
 def _run(args):
+    if args.command == "sweep":
+        return _sweep(args)
     if _needs_rendering(args):
         require_rendering()  # before any work, not after the fits
     if args.command in SECTION_COMMANDS or args.command == "beyond":
@@ -187,6 +247,9 @@ def main(argv=None):
     except (UsageError, DatasetError, OutputError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
+    except CellsFailed as exc:
+        print(f"ifc-bench: error: {exc}", file=sys.stderr)
+        return 1
     except RenderingUnavailableError as exc:
         summary = getattr(exc, "summary", " ".join(str(exc).split()))
         skip = " Or pass --no-videos." if args.command == "reproduce" else ""

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .beyond import SECTIONS
 from .config import QUICK
+from .sweep.presets import PRESETS
 from .schema import CONFIG_FIELDS, NOISE_LEVEL
 
 __all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
@@ -72,6 +73,52 @@ def _noise_levels(text):
         raise argparse.ArgumentTypeError(
             f"--noise: expected levels in [{low}, {high}] (state units), got {text!r}")
     return levels
+
+
+def _field_ints(name, field):
+    """The parser of a comma-separated list of ints, each in Config ``field``'s range."""
+    one = _field_int(name, field)
+    return lambda text: tuple(one(part) for part in text.split(","))
+
+
+def _seeds(text):
+    """'0-9', '0,3,5' or '0-4,7' → the seeds, in order, each once."""
+    one, seeds = _field_int("--seeds", "seed"), []
+    for part in text.split(","):
+        low, dash, high = part.partition("-")
+        values = range(one(low), one(high) + 1) if dash else [one(low)]
+        if dash and not len(values):
+            raise argparse.ArgumentTypeError(f"--seeds: expected a range FIRST-LAST with FIRST "
+                                             f"<= LAST, got {part!r}")
+        seeds += [v for v in values if v not in seeds]
+    return tuple(seeds)
+
+
+def _sweep_options(parser):
+    parser.add_argument("--out", type=Path, default=Path("sweep"),
+                        help="the sweep folder (default ./sweep); an interrupted sweep's "
+                             "folder is resumed, one of another grid refused")
+    parser.add_argument("--preset", choices=sorted(PRESETS),
+                        help="a named grid instead of the axes: robustness (noise, N and T "
+                             "curves, 3 seeds)")
+    parser.add_argument("--seeds", type=_seeds, metavar="S", help="seeds, e.g. 0-9 or 0,3,5 "
+                        "(default 0); each records its own demonstrations and tasks")
+    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
+                        help="noise levels, one cell each (default 0,0.0005,0.002)")
+    for option, field, metavar, default in (("--n-train", "n_train", "N", 200),
+                                            ("--n-steps", "n_steps", "T", 100),
+                                            ("--n-components", "n_components", "K", 6)):
+        parser.add_argument(option, type=_field_ints(option, field), metavar=f"{metavar},...",
+                            help=f"values of {metavar} (default {default})")
+    parser.add_argument("--n-test", type=_field_int("--n-test", "n_test"), metavar="M",
+                        help="evaluation tasks per cell (default 100)")
+    parser.add_argument("--quick", action="store_true",
+                        help="the reduced sizes of 'reproduce --quick' in every cell")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="a running dask scheduler (default $DASK_SCHEDULER_ADDRESS, "
+                             "else a local cluster of one worker process per core)")
+    parser.add_argument("--workers", type=_int_in("--workers", 1, 1024), metavar="W",
+                        help="workers of the local cluster (default: one per core)")
 
 
 def _config_options(parser):
@@ -149,6 +196,9 @@ def build_parser(version="unknown"):
                        help="a reproduction's directory (default ./results); its results.json "
                             "gains the section and the report the figure")
         p.add_argument("--quick", action="store_true", help="a reduced experiment, for tests")
+    p = sub.add_parser("sweep", help="a grid of seeds, noise levels and sizes, each cell a "
+                       "reproduction without videos, on Dask; aggregated over seeds")
+    _sweep_options(p)
     for name, help_text in (("figures", "draw the figures from a results directory"),
                             ("video", "render the MuJoCo videos from a results directory")):
         p = sub.add_parser(name, help=help_text)

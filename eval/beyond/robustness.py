@@ -1,27 +1,27 @@
 """Robustness curves: experiment 4.2's error from new starts against noise, N and T.
 
-Each point records its own training set on the MuJoCo body, with the reproduction's
-dictionary, fits the learners and runs the imitation protocol, for several seeds; the band is
-the 95% t-interval of the per-seed means.
+A preset of the sweep engine (``eval.sweep``): each point is one cell per seed, which records
+its own training set on the MuJoCo body with the reproduction's dictionary, fits the learners
+and runs the imitation protocol; the band is the 95% t-interval of the per-seed means.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 import numpy as np
 
-from ..body import Body
 from ..config import Config
 from ..dictionary_file import from_dataset
-from ..paper import METHODS, evaluate, fit_models
+from ..paper import METHODS
 from ..pipeline import record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
-from ..stats import t_interval
+from ..sweep.aggregate import aggregate, along
+from ..sweep.cell import run_cell
+from ..sweep.grid import Grid, star_grid
 
-__all__ = ["FIGURE", "TITLE", "AXES", "QUICK_AXES", "n_points", "run_robustness", "run",
-           "plot_robustness", "summary"]
+__all__ = ["FIGURE", "TITLE", "AXES", "QUICK_AXES", "BASE", "n_points", "robustness_grid",
+           "section_of", "run_robustness", "run", "plot_robustness", "summary"]
 
 FIGURE, TITLE = "fig5_robustness.png", "Robustness of 4.2 to noise, N and T"
 
@@ -34,42 +34,53 @@ BASE = {"noise": 0.0005, "n_train": 200, "n_steps": 100}
 
 
 def n_points(quick=False):
-    """Points on all curves (each run once per seed)."""
+    """Points on all curves (a progress message each)."""
     return sum(len(v) for v in (QUICK_AXES if quick else AXES).values())
 
 
-def _point(base: Config, body_factory, record, seed, noise, n_train, n_steps):
-    config = dataclasses.replace(base, seed=seed, noise_levels=(noise,), n_train=n_train,
-                                 n_steps=n_steps, n_components=min(base.n_components, n_train))
-    dataset = record(config)
-    fitted = fit_models(dataset, config)
-    levels, _ = evaluate(dataset, fitted, body_factory(dataset, n_steps), config)
-    return {m: levels[0]["experiment_4_2"][m]["new_start"]["rel_l2_mean"] for m in METHODS}
+def robustness_grid(config: Config, quick=False) -> Grid:
+    """The curves' cells, a sweep preset: each axis varied alone around the base point, for
+    each seed (the reproduction's and the next two; its own alone if ``quick``)."""
+    base = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else dict(BASE)
+    seeds = (config.seed,) if quick else tuple(config.seed + i for i in range(3))
+    return star_grid(seeds, QUICK_AXES if quick else AXES,
+                     {**base, "n_components": config.n_components}, preset="robustness",
+                     n_test=config.n_test, n_new_starts=config.n_new_starts,
+                     n_init=config.n_init)
 
 
-def run_robustness(base: Config, record, body_factory, seeds=(0, 1, 2), axes=AXES,
-                   base_point=BASE, progress=None):
-    """Mean and 95% band over seeds of each method's new-start rel L2, along each axis.
+def section_of(sweep) -> dict:
+    """The section of results.json from the sweep of ``robustness_grid`` (``aggregate``):
+    per axis, each method's mean new-start rel L2 over seeds, its band, the per-seed means."""
+    out = {"seeds": sorted({s for g in sweep["groups"] for s in g["seeds"]}),
+           "base": {k: sweep["base"][k] for k in BASE}, "axes": {}}
+    for axis in sweep["curves"]:
+        out["axes"][axis] = [{"value": group[axis],
+                              **{m: group["new_start_rel_l2"][m] for m in METHODS}}
+                             for group in along(sweep, axis)]
+    return out
 
-    ``record(config)`` makes a DemoDataset; ``body_factory(dataset, n_steps)`` the body.
+
+def run_robustness(grid: Grid, record, progress=None):
+    """Mean and 95% band over seeds of each method's new-start rel L2, along each axis: the
+    grid's cells (``sweep.run_cell``) run here, one after another, no Dask needed; a cell on
+    several curves runs once.
+
+    ``record(config)`` makes a DemoDataset.
     """
     say = progress or (lambda message: None)
-    out = {"seeds": list(seeds), "base": dict(base_point), "axes": {}}
-    for axis, values in axes.items():
-        curve = []
+    records = {}
+    for axis, values in grid.curves.items():
         for value in values:
+            cells = [c for c in grid.cells if getattr(c, axis) == value
+                     and all(getattr(c, a) == grid.base[a] for a in BASE if a != axis)]
+            if not cells:
+                continue
             say(f"robustness: {axis} = {value:g}")
-            point = {**base_point, axis: value}
-            runs = [_point(base, body_factory, record, seed, point["noise"], point["n_train"],
-                           point["n_steps"]) for seed in seeds]
-            row = {"value": value}
-            for method in METHODS:
-                mean, lo, hi = t_interval([r[method] for r in runs])
-                row[method] = {"mean": mean, "ci95": [lo, hi],
-                               "per_seed": [r[method] for r in runs]}
-            curve.append(row)
-        out["axes"][axis] = curve
-    return out
+            for cell in cells:
+                if cell.key not in records:
+                    records[cell.key] = {"result": run_cell(cell, record)}
+    return section_of(aggregate(grid, records))
 
 
 _LABELS = {"noise": "observation noise σ (state units)", "n_train": "training demonstrations N",
@@ -103,13 +114,8 @@ def plot_robustness(section, path):
 
 def run(rep, quick=False, progress=None):
     """The section of results.json for the reproduction ``rep`` (``beyond.source``)."""
-    config = rep.config
-    base_point = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else BASE
     like_it = functools.partial(record, demonstrator=from_dataset(rep.dataset))
-    return run_robustness(
-        config, like_it, Body.for_dataset,
-        seeds=(config.seed,) if quick else tuple(config.seed + i for i in range(3)),
-        axes=QUICK_AXES if quick else AXES, base_point=base_point, progress=progress)
+    return run_robustness(robustness_grid(rep.config, quick), like_it, progress=progress)
 
 
 def summary(section):
