@@ -53,18 +53,18 @@ def _one_blas_thread():
 
 
 def compute_cell(cell: Cell) -> dict:
-    """A worker's task: the cell's record (``CELL_SCHEMA``) and its compute time, or, if the
+    """A worker's task: the cell's record (``CELL_SCHEMA``), its wall and CPU seconds, or, if the
     cell raised, ``{"ok": False}`` with the traceback (the sweep goes on)."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         with _one_blas_thread():
             result = run_cell(cell)
     except Exception as exc:  # reported in the sweep folder with the cell's config
         return {"ok": False, "key": cell.key, "cell": cell.as_dict(),
                 "error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc(),
-                "compute_s": time.perf_counter() - start}
+                "compute_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu}
     record_ = {"schema": CELL_SCHEMA, "cell": cell.as_dict(), "seed": cell.seed,
                "config": config_dict(cell.config()), "ifc_bench_version": ifc_bench_version(),
                "versions": versions(), "result": result}
     return {"ok": True, "key": cell.key, "record": record_,
-            "compute_s": time.perf_counter() - start}
+            "compute_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu}

@@ -31,7 +31,9 @@ class SweepRun:
     """Keys computed by this call (completed or failed), in arrival order."""
     failed: list
     compute_s: dict
-    """Key → seconds inside the worker."""
+    """Key → wall seconds inside the worker."""
+    cpu_s: dict
+    """Key → CPU seconds inside the worker (a cell's cost on an idle core)."""
     wall_s: float
     """From the first submission to the last result."""
     n_workers: int
@@ -72,7 +74,8 @@ def _lost(cell, exc):
     """The outcome of a cell dask could not run (its workers kept dying)."""
     return {"ok": False, "key": cell.key, "cell": cell.as_dict(),
             "error": f"{type(exc).__name__}: {exc}",
-            "traceback": "".join(traceback.format_exception(exc)), "compute_s": None}
+            "traceback": "".join(traceback.format_exception(exc)), "compute_s": None,
+            "cpu_s": None}
 
 
 def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
@@ -90,7 +93,7 @@ def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
     # pure=False: a cell's result is never taken from another client's cache
     futures = [client.submit(compute_cell, cell, key=f"cell-{cell.key}", pure=False,
                              retries=0) for cell in todo]
-    ran, failed, compute_s = [], [], {}
+    ran, failed, compute_s, cpu_s = [], [], {}, {}
     for future in as_completed(futures):
         cell = by_key[future.key.removeprefix("cell-")]
         try:
@@ -99,10 +102,10 @@ def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
             outcome = _lost(cell, exc)
         folder.write(outcome)
         ran.append(cell.key)
-        compute_s[cell.key] = outcome["compute_s"]
+        compute_s[cell.key], cpu_s[cell.key] = outcome["compute_s"], outcome.get("cpu_s")
         if not outcome["ok"]:
             failed.append(cell.key)
         say(f"{cell.key}" + ("" if outcome["ok"] else f" FAILED: {outcome['error']}"))
         future.release()
     return SweepRun(len(folder.grid.cells), len(folder.grid.cells) - len(todo), ran, failed,
-                    compute_s, time.perf_counter() - start, n_workers)
+                    compute_s, cpu_s, time.perf_counter() - start, n_workers)

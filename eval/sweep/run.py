@@ -38,7 +38,7 @@ def run_sweep(grid: Grid, out, scheduler=None, n_workers=None, progress=None, st
         if run is not None:
             write_json_atomic(folder.path / "timings.json",
                               {"wall_s": run.wall_s, "n_workers": run.n_workers,
-                               "compute_s": run.compute_s})
+                               "compute_s": run.compute_s, "cpu_s": run.cpu_s})
     return run, sweep
 
 
