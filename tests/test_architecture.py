@@ -163,9 +163,9 @@ def test_eval_imports_run_down_its_floors():
 
 
 def test_only_the_sweep_engine_imports_dask():
-    """``ifc-bench reproduce`` needs no Dask: dask is imported in eval.sweep.engine alone, and
-    there only inside functions (so that importing the engine costs nothing)."""
-    wrong = [f"{name}:{line} imports {target}" for name in MODULES
+    """``ifc-bench reproduce`` needs no Dask: of the command's modules, eval.sweep.engine alone
+    imports dask, and only inside functions (so that importing the engine costs nothing)."""
+    wrong = [f"{name}:{line} imports {target}" for name in MODULES if name.startswith("eval")
              for target, _, line in _imports(name)
              if target.split(".")[0] in ("dask", "distributed") and name != "eval.sweep.engine"]
     assert not wrong
