@@ -7,6 +7,10 @@ a missing or a corrupt file) beside otherwise good options that point at an old 
 folder. The cases run in-process through ``eval.cli.main``; the work itself (recording,
 fitting, the sections, the pictures) is replaced by a tripwire, so a case the command
 accepted fails at once instead of running a reproduction.
+
+``sweep`` and ``export`` are left out: their values are lists, ranges, addresses and Minari
+ids that this table does not model; tests/test_sweep.py and tests/test_minari.py give their
+bad inputs case by case.
 """
 
 import contextlib
@@ -23,6 +27,7 @@ from hypothesis import strategies as st
 
 from ifc_bench.eval import cli
 from ifc_bench.eval.beyond import SECTIONS
+from ifc_bench.eval.lasa import command as lasa_command
 from ifc_bench.eval.options import build_parser
 
 CASES = {}
@@ -38,9 +43,13 @@ def _tripwire(*args, **kwargs):
 
 
 _WORK = [(cli.pipeline, "record"), (cli.pipeline, "fit"), (cli.pipeline, "run_evaluation"),
-         (cli, "make_figures"), (cli, "make_videos"), (cli, "write_report")]
+         (cli, "make_figures"), (cli, "make_videos"), (cli, "write_report"),
+         (lasa_command, "load_lasa")]
 """The work, replaced by the tripwire; each section's ``run`` as well (``run_section`` checks
-the folder first)."""
+the folder first), and lasa's first step (``run_lasa`` claims --out before it)."""
+
+
+NOT_FUZZED = ("sweep", "export")
 
 
 def _value_options():
@@ -48,7 +57,8 @@ def _value_options():
     parser = build_parser()
     commands = next(a for a in parser._actions if a.dest == "command").choices
     return [(name, action.option_strings[-1], action.type)
-            for name, sub in commands.items() for action in sub._actions
+            for name, sub in commands.items() if name not in NOT_FUZZED
+            for action in sub._actions
             if action.option_strings and action.nargs != 0
             and action.option_strings[-1] not in ("-h", "--help")]
 
@@ -88,6 +98,9 @@ def _bad_value(option):
     if option in INT_RANGES:
         low, high = INT_RANGES[option]
         return _NUMBERISH.filter(lambda t: not _valid_int(t, low, high))
+    if option == "--body":
+        return st.one_of(st.sampled_from(["", "Slider", "arm3", "slider,arm", "--"]),
+                         st.text(max_size=12)).filter(lambda t: t not in ("slider", "arm"))
     if option == "--noise":
         return st.one_of(_NUMBERISH, st.lists(_NUMBERISH, min_size=1, max_size=4).map(
             ",".join)).filter(lambda t: not _valid_noise(t))
@@ -115,6 +128,7 @@ PATHS = {
     # Files where a folder belongs, a folder that is not ifc-bench's, under a file, nothing.
     "reproduce --out": ["a_file.txt", "theirs", "a_file.txt/sub", ""],
     "evaluate --out": ["a_file.txt", "a_file.txt/sub", ""],
+    "lasa --out": ["a_file.txt", "theirs", "a_file.txt/sub", ""],
     "record --out": ["empty_dir", "a_file.txt/demos.npz", "", "old"],
     "fit --out": ["empty_dir", "a_file.txt/models.npz", "", "old"],
     "--dataset": ["missing.npz", "empty_dir", "garbage.npz", "a_file.txt", "", "old/demos.npz"],
@@ -134,7 +148,8 @@ def _good_rest(command, option, old):
                     "--out", str(old / "models.npz")],
             "evaluate": ["--quick", "--dataset", str(old / "demos.npz"),
                          "--models", str(old / "models.npz"), "--out", str(old)],
-            "figures": ["--results", str(old)], "video": ["--results", str(old)]}.get(
+            "figures": ["--results", str(old)], "video": ["--results", str(old)],
+            "lasa": ["--quick", "--no-videos", "--out", str(old)]}.get(
         command, ["--quick", "--results", str(old)])
     if option in rest:                                # the mutated option replaces the good
         i = rest.index(option)

@@ -12,6 +12,7 @@ import pytest
 
 from ifc_bench.eval import cli
 from ifc_bench.eval.files import atomic_write
+from ifc_bench.eval.options import build_parser
 from ifc_bench.eval.output import MARKER, OutputError, staged_directory, update_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -184,7 +185,7 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, capsys, args, messa
 @pytest.mark.parametrize("args, message", [
     (["--seed", "5", "reproduce"], "--seed: options go after the command"),
     (["reproduce", "--n-train", "x"], "--n-train: expected an integer, got 'x'"),
-    ([], "expected a command: one of reproduce, record, fit, evaluate, robustness"),
+    ([], "expected a command: one of reproduce, record, fit, evaluate, "),
 ])
 def test_command_line_errors_are_one_line_naming_the_option_once(capsys, args, message):
     assert cli.main(args) == 2
@@ -192,6 +193,14 @@ def test_command_line_errors_are_one_line_naming_the_option_once(capsys, args, m
     assert len(err) == 1 and message in err[0]
     name = message.split(":")[0]
     assert f"{name}: {name}:" not in err[0] and "argument " not in err[0]
+
+
+def test_the_bare_command_lists_every_subcommand(capsys):
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    assert cli.main([]) == 2
+    listed = capsys.readouterr().err.strip().split("one of ", 1)[1].split(", ")
+    assert sorted(listed) == sorted(commands) and len(commands) >= 17
 
 
 @pytest.mark.slow  # measured over 5 s (README, Tests)

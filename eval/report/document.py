@@ -61,7 +61,7 @@ def _mark_best(rows, names):
     references; rows tied at the printed precision are all marked."""
     for col in range(1, len(rows[0])):
         means = {i: float(rows[i][col].split()[0]) for i, name in enumerate(names)
-                 if name not in _REFERENCES and rows[i][col] != "n/a"}
+                 if name not in _REFERENCES and rows[i][col].split()[0] != "n/a"}
         best = min(means.values(), default=None)
         for i, mean in means.items():
             if mean == best:

@@ -14,16 +14,17 @@ from ..plotting import METHOD_LABELS, plt, save_figure
 from .joint_paths import JOINT_FIGURE, figure_joint_paths
 from .results_dir import ResultsDir
 
-__all__ = ["FIGURES", "make_figures"]
+__all__ = ["FIGURES", "BODY_FIGURES", "make_figures"]
 
 FIGURES = {
     "fig1_dictionaries.png": "Figure 1: primitive tasks as cost maps",
     "fig2_reproductions.png": "Figure 2: demonstrations and their reproduction (4.1)",
     "fig3_imitators.png": "Figure 3: one task, three imitators",
     "fig4_errors.png": "Error distributions of experiment 4.2",
-    JOINT_FIGURE: "The arm's joint-space paths (4.2, one task)",
 }
-"""File name → title, in report order."""
+"""File name → title, in report order: the figures of every body."""
+BODY_FIGURES = {JOINT_FIGURE: "The arm's joint-space paths (4.2, one task)"}
+"""And those of a body whose joint space is not its task space (the arm's), after them."""
 
 _CMAP = "RdBu_r"   # dark red: high cost; blue: low cost
 
