@@ -68,6 +68,7 @@ def test_a_bad_body_is_one_line_and_exit_2(capsys, tmp_path):
     assert not (tmp_path / "d.npz").exists()
 
 
+@pytest.mark.slow  # an end-to-end run, 8 s idle
 def test_reproduce_on_the_arm_end_to_end(tmp_path):
     """A tiny run: every file written, validated on reading, naming the arm; the figures too."""
     out = tmp_path / "arm"

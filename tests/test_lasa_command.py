@@ -28,6 +28,7 @@ def quick_lasa(tmp_path_factory):
     return out, videos
 
 
+@pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
 def test_the_folder_holds_results_report_figures_and_videos(quick_lasa):
     out, videos = quick_lasa
     results = json.loads((out / "results.json").read_text())
@@ -54,6 +55,7 @@ def test_the_folder_holds_results_report_figures_and_videos(quick_lasa):
         assert not list(out.glob("*.gif"))
 
 
+@pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
 def test_the_same_seed_gives_the_same_results_json(quick_lasa, tmp_path):
     out, _ = quick_lasa
     run_lasa(tmp_path / "again", quick=True, videos=False)

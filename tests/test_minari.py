@@ -12,11 +12,13 @@ import numpy as np
 import pytest
 
 from ifc_bench.eval import cli, pipeline
+from ifc_bench.eval.body import Body, body_features
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.dataset import save_dataset
 from ifc_bench.eval.files import DatasetError
 from ifc_bench.eval.minari_io import HEADER_KEY, INSTALL, export_minari, load_minari
 from ifc_bench.eval.models import save_models
+from ifc_bench.ifc import RBFFeatures
 
 minari = pytest.importorskip("minari")   # the test extra installs it
 
@@ -253,3 +255,17 @@ def test_the_command_imports_minari_only_when_asked():
             if any((n or "").split(".")[0] == "minari" for n in names):
                 sites.append((path.name, id(node) in top))
     assert sites and {site for site in sites} == {("minari_io.py", False)}
+
+
+def test_an_arm_dataset_is_refused_not_exported_as_the_sliders(root, tmp_path, capsys):
+    """Its rewards and env spec would be the slider's: one line, exit 2, nothing written."""
+    path = tmp_path / "arm" / "demos.npz"
+    path.parent.mkdir()
+    config = Config(**SMALL)
+    arm = Body(body_features("arm", RBFFeatures()), lam=config.lam, n_steps=config.n_steps,
+               body="arm")
+    save_dataset(path, pipeline.record(config, body=arm))
+    _one_line_exit_2(["export", "--minari", "ifc/arm-v0", "--dataset", str(path)], capsys,
+                     "--minari: export supports the slider's demonstrations; this dataset was "
+                     "recorded on the arm")
+    assert not root.exists() or not any(root.rglob("*.hdf5"))

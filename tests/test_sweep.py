@@ -86,6 +86,7 @@ def local_cluster():
         cluster.close()
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_two_local_workers_give_the_serial_cells_bytes(local_cluster, serial, tmp_path):
     run, sweep = run_sweep(grid(), tmp_path / "s", scheduler=local_cluster.scheduler_address)
     assert run.n_workers == 2 and sorted(run.ran) == sorted(c.key for c in grid().cells)
@@ -136,6 +137,7 @@ def process_cluster(tmp_path):
     assert all(proc.returncode is not None for proc in procs)
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_a_scheduler_and_workers_started_as_processes(process_cluster, serial_cli, tmp_path):
     out = tmp_path / "s"
     result = subprocess.run([str(EXE), "sweep", "--quick", *OPTIONS, "--out", str(out),
@@ -147,6 +149,7 @@ def test_a_scheduler_and_workers_started_as_processes(process_cluster, serial_cl
     assert json.loads((out / "sweep.json").read_text())["n_completed"] == 4
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_a_killed_worker_cells_rerun_elsewhere(local_cluster, serial, tmp_path):
     folder = SweepFolder(tmp_path / "s", grid())
     killed = {}
@@ -173,6 +176,7 @@ def test_a_killed_worker_cells_rerun_elsewhere(local_cluster, serial, tmp_path):
     assert _bytes(tmp_path / "s") == serial
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_a_killed_client_resumes_with_only_the_missing_cells(serial_cli, tmp_path):
     out = tmp_path / "s"
     command = [str(EXE), "sweep", "--quick", *OPTIONS, "--out", str(out), "--workers", "1"]
@@ -243,6 +247,7 @@ def test_sweep_without_dask_says_how_to_install_it(tmp_path):
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_reproduce_never_imports_dask(tmp_path):
     code = ("import sys\nfrom ifc_bench.eval.cli import main\n"
             f"rc = main(['reproduce', '--quick', '--no-videos', '--out', "
