@@ -63,7 +63,7 @@ def test_check_env_passes(env_id):
 
 
 def test_module_prefixed_id_works():
-    env = gym.make("envs:ifc/Slider-v0")
+    env = gym.make("ifc_bench.envs:ifc/Slider-v0")
     obs, _ = env.reset(seed=0)
     assert obs.shape == (4,)
 

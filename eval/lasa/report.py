@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import html
-
 import numpy as np
 
+from ..report.document import html_of, markdown_of
 from .figures import FIGURES, LABELS
 from .loso import METHODS, METRICS
 
@@ -99,46 +98,9 @@ def report_blocks(results, figures=(), videos=()):
 
 def render_markdown(results, figures=(), videos=()):
     """report.md."""
-    lines = []
-    for block in report_blocks(results, figures, videos):
-        kind = block[0]
-        if kind in ("h1", "h2", "h3"):
-            lines += ["#" * int(kind[1]) + " " + block[1], ""]
-        elif kind == "p":
-            lines += [block[1], ""]
-        elif kind == "table":
-            lines += ["| " + " | ".join(block[1]) + " |",
-                      "|" + " --- |" * len(block[1]),
-                      *("| " + " | ".join(row) + " |" for row in block[2]), ""]
-        elif kind == "figure":
-            lines += [f"![{block[1]}]({block[2]})", ""]
-        else:
-            lines += [f"[![{block[1]}]({block[3]})]({block[2]})", ""]
-    return "\n".join(lines)
+    return markdown_of(report_blocks(results, figures, videos))
 
 
 def render_html(results, figures=(), videos=()):
     """report.html: one page, figures and videos by relative path."""
-    e = html.escape
-    body = []
-    for block in report_blocks(results, figures, videos):
-        kind = block[0]
-        if kind in ("h1", "h2", "h3", "p"):
-            body.append(f"<{kind}>{e(block[1])}</{kind}>")
-        elif kind == "table":
-            head = "".join(f"<th>{e(h)}</th>" for h in block[1])
-            rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>"
-                           for row in block[2])
-            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-        elif kind == "figure":
-            body.append(f'<figure><img src="{e(block[2])}" alt="{e(block[1])}">'
-                        f"<figcaption>{e(block[1])}</figcaption></figure>")
-        else:
-            body.append(f'<figure><video src="{e(block[2])}" poster="{e(block[3])}" controls '
-                        f'loop muted></video><figcaption>{e(block[1])}</figcaption></figure>')
-    style = ("body{font-family:sans-serif;max-width:70em;margin:auto}table{border-collapse:"
-             "collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}"
-             "img,video{max-width:100%}")
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>ifc-bench LASA report</title><style>{style}</style></head><body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+    return html_of(report_blocks(results, figures, videos), "ifc-bench LASA report")

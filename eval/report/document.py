@@ -11,7 +11,7 @@ import math
 from ..beyond import SECTIONS, summary_lines
 from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
 
-__all__ = ["report_blocks", "render_markdown", "render_html"]
+__all__ = ["report_blocks", "render_markdown", "render_html", "markdown_of", "html_of"]
 
 _METHOD_NAMES = {"flat": "flat imitator", "flat_roughness": "flat imitator + roughness prior",
                  "from_coefficients": "dictionary from coefficients (4.1)",
@@ -201,8 +201,13 @@ def report_blocks(results, figures=(), videos=()):
 
 def render_markdown(results, figures=(), videos=()):
     """report.md's text."""
+    return markdown_of(report_blocks(results, figures, videos))
+
+
+def markdown_of(blocks):
+    """Markdown of report blocks (``report_blocks``'s kinds); a ``_Best`` cell is bold."""
     lines = []
-    for block in report_blocks(results, figures, videos):
+    for block in blocks:
         kind = block[0]
         if kind in ("h1", "h2", "h3"):
             lines += ["#" * int(kind[1]) + " " + block[1], ""]
@@ -237,9 +242,14 @@ figcaption { font-size: 0.9em; color: #555; }
 
 def render_html(results, figures=(), videos=()):
     """report.html: one page, no server needed; figures and videos by relative path."""
+    return html_of(report_blocks(results, figures, videos), "ifc-bench report")
+
+
+def html_of(blocks, title):
+    """One HTML page of report blocks, titled ``title``; a ``_Best`` cell is bold."""
     e = html.escape
     body = []
-    for block in report_blocks(results, figures, videos):
+    for block in blocks:
         kind = block[0]
         if kind in ("h1", "h2", "h3", "p"):
             body.append(f"<{kind}>{e(block[1])}</{kind}>")
@@ -258,5 +268,5 @@ def render_html(results, figures=(), videos=()):
                         f'<figcaption>{e(block[1])} (<a href="{e(block[3])}">still</a>)'
                         "</figcaption></figure>")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            "<title>ifc-bench report</title>"
+            f"<title>{e(title)}</title>"
             f"<style>{_STYLE}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
