@@ -28,12 +28,12 @@ import numpy as np
 
 from ifc_bench.envs.batch import batch_rollout
 from ifc_bench.envs.kinematics import arm_kinematics
-from ifc_bench.envs.model import build_multi_model
 from ifc_bench.eval.body import body_features
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 from ifc_bench.ifc import RBFFeatures, demo_stats, mix
 from ifc_bench.ifc.steps import AStep, PackedGram, a_step, d_step_exact
 
+from .physics import open_loop_seconds
 from .timing import median_time
 
 FRAME_SKIP, T, LAM, K = 10, 100, 1.0, 6
@@ -48,23 +48,6 @@ def _tasks(body, n, seed=0):
     return betas, points if body == "slider" else arm_kinematics().inverse(points)
 
 
-def _open_loop(body, commands, starts, repeats):
-    """Seconds to replay commands (N, T, J) open loop on N bodies in one model, one thread."""
-    n, j = starts.shape
-    model, _ = build_multi_model(n, frame_skip=FRAME_SKIP, body=body)
-    data = mujoco.MjData(model)
-    per_step = np.ascontiguousarray(commands.transpose(1, 0, 2).reshape(T, j * n))
-
-    def run():
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = starts.reshape(-1)
-        mujoco.mj_forward(model, data)
-        for u in per_step:
-            data.ctrl[:] = u
-            mujoco.mj_step(model, data, nstep=FRAME_SKIP)
-    return median_time(run, repeats)
-
-
 def recording(body, n, repeats):
     """Closed-loop batched recording against open-loop physics of the same model."""
     betas, starts = _tasks(body, n)
@@ -75,7 +58,8 @@ def recording(body, n, repeats):
         return median_time(lambda: batch_rollout(betas, starts, T, lam=LAM, features=features,
                                                  body=body, n_threads=threads), repeats)
     batched_s, one_thread_s = closed(None), closed(1)
-    open_loop_s = _open_loop(body, batch.commands, starts, repeats)
+    open_loop_s = open_loop_seconds(batch.commands, starts, repeats,
+                                    frame_skip=FRAME_SKIP, body=body)
     steps = n * T
     ratio = open_loop_s / batched_s
     return {"body": body, "n_demos": n, "n_steps": T, "frame_skip": FRAME_SKIP,

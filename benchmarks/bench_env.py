@@ -35,7 +35,6 @@ import numpy as np
 from ifc_bench.assets import asset_path
 from ifc_bench.envs.batch import batch_rollout
 from ifc_bench.envs.gl import gl_status
-from ifc_bench.envs.model import build_multi_model
 from ifc_bench.envs.policy import DemonstratorPolicy
 from ifc_bench.envs.rollout import rollout
 from ifc_bench.envs.slider import SliderEnv
@@ -43,6 +42,7 @@ from ifc_bench.ifc import RBFFeatures, mix
 
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 
+from .physics import open_loop_seconds
 from .timing import median_time
 
 FRAME_SKIP, T, LAM = 10, 100, 1.0
@@ -60,23 +60,6 @@ def _tasks(workload, n, seed=0):
     return betas, rng.uniform(0.0, 1.0, (n, 2))
 
 
-def _open_loop(commands, starts, repeats):
-    """Seconds to replay commands (N, T, 2) open loop on N masses in one model, one thread."""
-    n = len(starts)
-    model, _ = build_multi_model(n, frame_skip=FRAME_SKIP)
-    data = mujoco.MjData(model)
-    per_step = np.ascontiguousarray(commands.transpose(1, 0, 2).reshape(T, 2 * n))
-
-    def run():
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = starts.reshape(-1)
-        mujoco.mj_forward(model, data)
-        for u in per_step:
-            data.ctrl[:] = u
-            mujoco.mj_step(model, data, nstep=FRAME_SKIP)
-    return median_time(run, repeats)
-
-
 def demo_generation(workload, n, repeats):
     """Closed-loop batched demonstrations vs open-loop physics vs one-at-a-time Python."""
     betas, starts = _tasks(workload, n)
@@ -87,7 +70,7 @@ def demo_generation(workload, n, repeats):
     batched_s = median_time(lambda: batch_rollout(betas, starts, T, lam=LAM), repeats)
     one_thread_s = median_time(lambda: batch_rollout(betas, starts, T, lam=LAM, n_threads=1),
                            repeats)
-    open_loop_s = _open_loop(batch.commands, starts, repeats)
+    open_loop_s = open_loop_seconds(batch.commands, starts, repeats, frame_skip=FRAME_SKIP)
     env = SliderEnv(frame_skip=FRAME_SKIP)
     k = 10
 
