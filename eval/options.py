@@ -195,6 +195,17 @@ def _export_command(sub):
                    help="replace a Minari dataset of that name (else refused)")
 
 
+def _results_folder_options(parser, default):
+    """--out (a results folder, swapped in whole), --force and --no-videos."""
+    parser.add_argument("--out", type=Path, default=Path(default),
+                        help=f"results directory (default ./{default}), replaced only when "
+                             f"complete and only if ifc-bench made it")
+    parser.add_argument("--force", action="store_true",
+                        help="replace --out even if it is a file or a folder ifc-bench did not "
+                             "make")
+    parser.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+
+
 def build_parser(version="unknown"):
     """The ``ifc-bench`` parser, all subcommands with a help line for every option."""
     parser = _Parser(prog="ifc-bench", description="Mangin & Oudeyer (2012)'s inverse "
@@ -202,12 +213,7 @@ def build_parser(version="unknown"):
     parser.add_argument("--version", action="version", version=f"ifc-bench {version}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     p = sub.add_parser("reproduce", help="record, fit, evaluate, figures and videos: all of it")
-    p.add_argument("--out", type=Path, default=Path("results"),
-                   help="results directory (default ./results), replaced only when complete "
-                        "and only if ifc-bench made it")
-    p.add_argument("--force", action="store_true",
-                   help="replace --out even if it is a file or a folder ifc-bench did not make")
-    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _results_folder_options(p, "results")
     _body_option(p)
     _dictionary_option(p)
     _config_options(p)
@@ -232,12 +238,7 @@ def build_parser(version="unknown"):
     _config_options(p)
     p = sub.add_parser("lasa", help="the LASA handwriting set: real demonstrations, shared "
                                     "primitives, leave one shape out (needs the 'lasa' extra)")
-    p.add_argument("--out", type=Path, default=Path("results-lasa"),
-                   help="results directory (default ./results-lasa), replaced only when "
-                        "complete and only if ifc-bench made it")
-    p.add_argument("--force", action="store_true",
-                   help="replace --out even if it is a file or a folder ifc-bench did not make")
-    p.add_argument("--no-videos", action="store_true", help="skip the MuJoCo videos")
+    _results_folder_options(p, "results-lasa")
     p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                    help="random seed (default 0); the same seed gives the same results.json")
     p.add_argument("--quick", action="store_true", help="four shapes, K in {2, 3}: for tests")
