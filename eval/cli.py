@@ -12,6 +12,7 @@ from ifc_bench.envs.errors import RenderingUnavailableError
 from ifc_bench.ifc import RBFFeatures
 
 from . import pipeline
+from .blas import one_blas_thread
 from .beyond import SECTIONS
 from .beyond.robustness import n_points
 from .beyond.run import run_section
@@ -288,7 +289,8 @@ def main(argv=None):
         args = parser.parse_args(argv)
         if args.command is None:
             raise UsageError(f"expected a command: one of {', '.join(commands)}")
-        _run(args)
+        with one_blas_thread():  # same bytes on every core count
+            _run(args)
     except (UsageError, DatasetError, OutputError, LasaUnavailableError,
             MinariUnavailableError) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)

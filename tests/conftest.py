@@ -1,6 +1,7 @@
 """Shared test setup: ``import ifc_bench.envs`` first (it picks MUJOCO_GL before anything imports
 MuJoCo), the installed command, and one quick reproduction for the file checks."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -19,10 +20,13 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.slow)
 
 
-def run(*args, timeout=600):
-    """Run the installed ``ifc-bench`` console script with ``args``: a CompletedProcess."""
+def run(*args, timeout=600, env=None):
+    """Run the installed ``ifc-bench`` console script with ``args`` (``env``: variables added
+    to this process's environment): a CompletedProcess."""
     assert EXE.is_file(), f"{EXE}: no ifc-bench script; install the project with pip first"
-    return subprocess.run([str(EXE), *args], capture_output=True, text=True, timeout=timeout)
+    full_env = None if env is None else {**os.environ, **env}
+    return subprocess.run([str(EXE), *args], capture_output=True, text=True, timeout=timeout,
+                          env=full_env)
 
 
 @pytest.fixture(scope="session")

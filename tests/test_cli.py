@@ -107,6 +107,20 @@ def test_reproduce_is_deterministic(quick_results, tmp_path):
     assert (again / "demos.npz").read_bytes() == (quick_results / "demos.npz").read_bytes()
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests)
+def test_reproduce_bytes_do_not_depend_on_blas_threads(tmp_path):
+    # Before BLAS was pinned, --quick's results.json differed between one and two threads.
+    outs = []
+    for threads in ("1", "2"):
+        out = tmp_path / f"threads{threads}"
+        result = run("reproduce", "--quick", "--no-videos", "--out", str(out),
+                     env={"OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads})
+        assert result.returncode == 0, result.stderr
+        outs.append(out)
+    for name in ("results.json", "models.npz"):
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+
+
 def test_steps_as_subcommands_match_reproduce(quick_results, tmp_path):
     data, models = tmp_path / "demos.npz", tmp_path / "models.npz"
     assert run("record", "--quick", "--out", str(data)).returncode == 0

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import contextlib
 import time
 import traceback
 
 from ifc_bench import envs  # noqa: F401 - first: it sets MUJOCO_GL before MuJoCo loads
 
+from ..blas import one_blas_thread
 from ..body import Body
 from ..config import config_dict
 from ..paper import METHODS, STAND_STILL, evaluate, fit_models
@@ -43,21 +43,12 @@ def run_cell(cell: Cell, record_like=record) -> dict:
     return summarize_level(levels[0])
 
 
-def _one_blas_thread():
-    """BLAS pinned to one thread, so a cell computes the same bits in a worker or here."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:        # workers get OMP_NUM_THREADS=1 from the engine regardless
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1)
-
-
 def compute_cell(cell: Cell) -> dict:
     """A worker's task: the cell's record (``CELL_SCHEMA``), its wall and CPU seconds, or, if the
     cell raised, ``{"ok": False}`` with the traceback (the sweep goes on)."""
     start, cpu = time.perf_counter(), time.process_time()
     try:
-        with _one_blas_thread():
+        with one_blas_thread():  # the same bits in a worker or here
             result = run_cell(cell)
     except Exception as exc:  # reported in the sweep folder with the cell's config
         return {"ok": False, "key": cell.key, "cell": cell.as_dict(),
