@@ -10,7 +10,7 @@ from ifc_bench.envs.kinematics import arm_features, arm_kinematics
 from ifc_bench.envs.model import build_model, velocity_response
 from ifc_bench.ifc import RBFFeatures
 
-__all__ = ["Body", "body_features", "joint_range"]
+__all__ = ["Body", "body_features", "cost_symbol", "joint_range"]
 
 
 def body_features(body, features: RBFFeatures):
@@ -18,6 +18,12 @@ def body_features(body, features: RBFFeatures):
     features themselves, the arm's are composed with its hand's kinematics."""
     spec = body_spec(body)
     return features if spec.hand is None else arm_features(features, body=spec)
+
+
+def cost_symbol(body) -> str:
+    """How a figure names a task's cost on ``body``: f(q) where the tasks are on the joint
+    state (the slider), f(x) of the hand's position otherwise (the arm)."""
+    return "f(q)" if body_spec(body).hand is None else "f(x), x the hand"
 
 
 def joint_range(body) -> dict:

@@ -8,6 +8,7 @@ import numpy as np
 
 from ifc_bench.ifc import match_atoms
 
+from ..body import cost_symbol
 from ..models import model_key
 from ..paper import METHODS, error_key
 from ..plotting import METHOD_LABELS, plt, save_figure
@@ -79,9 +80,11 @@ def figure_dictionaries(res: ResultsDir, path):
                 ax.set_ylabel(f"{label}\ny (m)")
             if r == 2:
                 ax.set_xlabel("x (m)")
-        fig.colorbar(im, ax=axes[r, :].tolist(), shrink=0.9, label="cost f(q)")
-    fig.suptitle("Primitive tasks as cost maps over Q = [0, 1]²; learned atoms matched in "
-                 "order, sign and scale", fontsize=11)
+        fig.colorbar(im, ax=axes[r, :].tolist(), shrink=0.9,
+                     label=f"cost {cost_symbol(res.dataset.body)}")
+    over = "Q" if res.dataset.body == "slider" else "the hand's task box"
+    fig.suptitle(f"Primitive tasks as cost maps over {over} = [0, 1]²; learned atoms matched "
+                 "in order, sign and scale", fontsize=11)
     save_figure(fig, path)
 
 

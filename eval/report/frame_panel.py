@@ -57,8 +57,10 @@ class FramePanel:
         The masses' radius in state units, for the ring's size.
     """
 
-    def __init__(self, title, entries, *, dt, n_frames, height, mass_radius=0.02):
+    def __init__(self, title, entries, *, dt, n_frames, height, mass_radius=0.02,
+                 cost="f(q)"):
         self.dt, self.n_frames, self.height = float(dt), int(n_frames), int(height)
+        self._cost = cost
         scale = self.height / 480
         self._radius = max(3, round(mass_radius * self.height * 1.15))
         self._ring_width = max(2, round(2 * scale))
@@ -93,7 +95,8 @@ class FramePanel:
 
     def _draw_scale(self, draw, y, scale):
         """The floor's colour bar: the task's cost, blue low, red high, white zero."""
-        draw.text((self._pad, y), "floor: the task's cost f(q)", fill=_INK, font=self._text)
+        draw.text((self._pad, y), f"floor: the task's cost {self._cost}", fill=_INK,
+                  font=self._text)
         top, bar = y + round(20 * scale), round(14 * scale)
         left, right = self._pad, PANEL_WIDTH - self._pad
         colors = (floor_colors(right - left) * 255).round().astype(np.uint8)

@@ -9,6 +9,7 @@ from PIL import Image
 
 from ifc_bench.envs import render_overlay, write_video
 
+from ..body import cost_symbol
 from ..files import atomic_write
 from ..paper import METHODS
 from ..plotting import METHOD_LABELS
@@ -81,7 +82,8 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
             paths = [res.example(a, "new_start")[task][0] for a in agents]
         n_frames = max(len(p) for p in paths)
         panel = FramePanel([f"Example task {task + 1}", f"from {_WHERE[kind]}"], entries,
-                           dt=dt, n_frames=n_frames, height=height)
+                           dt=dt, n_frames=n_frames, height=height,
+                           cost=cost_symbol(res.dataset.body))
         scenes = render_overlay(paths, colors, beta=res.example("beta")[task],
                                 features=res.task_features, width=width, height=height,
                                 visual=visual, body=res.dataset.body)
