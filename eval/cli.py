@@ -34,6 +34,7 @@ from .paper import evaluate_messages, fit_messages, load_report_results
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .sweep import product_grid
+from .sweep.grid import DEFAULT_BODY
 from .sweep.engine import dask_available
 from .sweep.presets import PRESETS
 from .sweep.run import run_sweep
@@ -148,11 +149,12 @@ def _sweep_grid(args):
         if given:
             raise UsageError(f"--preset: {args.preset} fixes the axes; expected none of "
                              f"{', '.join(given)} with it")
-        return PRESETS[args.preset](base, args.quick)
+        return PRESETS[args.preset](base, args.quick, bodies=args.body or (DEFAULT_BODY,))
     try:
         return product_grid(args.seeds or (0,), args.noise or base.noise_levels,
                             args.n_train or (base.n_train,), args.n_steps or (base.n_steps,),
-                            args.n_components or (base.n_components,), n_test=base.n_test,
+                            args.n_components or (base.n_components,),
+                            bodies=args.body or (DEFAULT_BODY,), n_test=base.n_test,
                             n_new_starts=base.n_new_starts, n_init=base.n_init)
     except ValueError as exc:
         raise UsageError(str(exc)) from None

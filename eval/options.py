@@ -111,9 +111,11 @@ def _sweep_options(parser):
                              "folder is resumed, one of another grid refused")
     parser.add_argument("--preset", choices=sorted(PRESETS),
                         help="a named grid instead of the axes: robustness (noise, N and T "
-                             "curves, 3 seeds)")
+                             "curves, 3 seeds; --body picks its bodies)")
     parser.add_argument("--seeds", type=_seeds, metavar="S", help="seeds, e.g. 0-9 or 0,3,5 "
                         "(default 0); each records its own demonstrations and tasks")
+    parser.add_argument("--body", type=_body_names, metavar="BODY,...",
+                        help="bodies, one cell each: slider (default), arm, or slider,arm")
     parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
                         help="noise levels, one cell each (default 0,0.0005,0.002)")
     for option, field, metavar, default in (("--n-train", "n_train", "N", 200),
@@ -165,6 +167,14 @@ def _body_name(text):
         raise argparse.ArgumentTypeError(f"--body: expected one of {', '.join(sorted(BODIES))}, "
                                          f"got {text!r}")
     return text
+
+
+def _body_names(text):
+    """'slider,arm' → the bodies, in order; each named once."""
+    names = tuple(_body_name(part) for part in text.split(","))
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"--body: expected distinct bodies, got {text!r}")
+    return names
 
 
 def _body_option(parser):
@@ -252,8 +262,8 @@ def build_parser(version="unknown"):
                        help="a reproduction's directory (default ./results); its results.json "
                             "gains the section and the report the figure")
         p.add_argument("--quick", action="store_true", help="a reduced experiment, for tests")
-    p = sub.add_parser("sweep", help="a grid of seeds, noise levels and sizes, each cell a "
-                       "reproduction without videos, on Dask; aggregated over seeds")
+    p = sub.add_parser("sweep", help="a grid of seeds, bodies, noise levels and sizes, each "
+                       "cell a reproduction without videos, on Dask; aggregated over seeds")
     _sweep_options(p)
     for name, help_text in (("figures", "draw the figures from a results directory"),
                             ("video", "render the MuJoCo videos from a results directory")):

@@ -8,7 +8,7 @@ matplotlib.use("Agg")   # headless: no display is needed, and none is the normal
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plt", "METHOD_LABELS", "panel_row", "style_cosine_panel", "save_figure"]
+__all__ = ["plt", "METHOD_LABELS", "panel_row", "panel_grid", "style_cosine_panel", "save_figure"]
 
 METHOD_LABELS = {"flat": "flat imitator", "flat_roughness": "flat + roughness",
                  "from_coefficients": "from coefficients (4.1)", "full": "full learner (4.2)",
@@ -18,9 +18,15 @@ METHOD_LABELS = {"flat": "flat imitator", "flat_roughness": "flat + roughness",
 
 def panel_row(n, width=6.2, height=4.2):
     """A figure with one row of ``n`` panels: (fig, list of n axes)."""
-    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False,
+    fig, rows = panel_grid(1, n, width, height)
+    return fig, rows[0]
+
+
+def panel_grid(n_rows, n, width=6.2, height=4.2):
+    """A figure of ``n_rows`` rows of ``n`` panels: (fig, list of rows, each a list of axes)."""
+    fig, axes = plt.subplots(n_rows, n, figsize=(width * n, height * n_rows), squeeze=False,
                              constrained_layout=True)
-    return fig, list(axes[0])
+    return fig, [list(row) for row in axes]
 
 
 def style_cosine_panel(ax, ylabel, noise):

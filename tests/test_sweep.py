@@ -224,6 +224,53 @@ def test_a_cell_that_raises_is_reported_and_the_others_go_on(local_cluster, tmp_
     assert sweep["failed"] == [bad.key] and sweep["n_completed"] == 1
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
+def test_a_body_axis_runs_each_body_and_faces_the_figure(local_cluster, tmp_path):
+    cells = product_grid((0,), (0.0,), (20,), (30,), (6,), bodies=("slider", "arm"),
+                         **TINY).cells
+    assert [c.key for c in cells] == ["seed0-noise0.0-N20-T30-K6",
+                                      "arm-seed0-noise0.0-N20-T30-K6"]
+    run, sweep = run_sweep(Grid(cells, {"noise": 0.0, "n_train": 20, "n_steps": 30,
+                                        "n_components": 6}),
+                           tmp_path / "s", scheduler=local_cluster.scheduler_address)
+    assert not run.failed and sweep["axes"]["body"] == ["arm", "slider"]
+    by_body = {g["body"]: g for g in sweep["groups"]}
+    assert sorted(by_body) == ["arm", "slider"]
+    records = {c.body: json.loads((tmp_path / "s" / "cells" / f"{c.key}.json").read_text())
+               for c in cells}
+    # 4.1's servo model is exact on the slider only: the arm's inertia depends on its pose
+    assert records["slider"]["result"]["exp41_test_rel_l2"] < 1e-8
+    assert records["arm"]["result"]["exp41_test_rel_l2"] > 1e-5
+    assert records["arm"]["cell"]["body"] == "arm"
+    report = (tmp_path / "s" / "report.md").read_text()
+    assert "| arm | 0 | 20 | 30 | 6 | 1 |" in report and "| slider | 0 | 20 |" in report
+    from matplotlib.image import imread
+    height, width = imread(tmp_path / "s" / "fig_sweep.png").shape[:2]
+    assert height > width  # one row of panels per body, one panel (noise) each
+
+
+def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
+    """A sweep folder written before bodies were an axis (no "body" in grid.json or in the
+    cells' records) is the slider's: resumed with nothing to compute."""
+    g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
+    folder = SweepFolder(tmp_path / "s", g)
+    record = {"schema": "ifc-bench sweep cell 1", "cell": g.cells[0].as_dict(),
+              "result": {"field_error": {}}}
+    old_grid = g.as_dict()
+    del old_grid["base"]["body"]
+    for entry in (record["cell"], *old_grid["cells"]):
+        del entry["body"]
+    write_json_atomic(tmp_path / "s" / "grid.json", old_grid)
+    write_json_atomic(folder.cell_path(g.cells[0].key), record)
+    resumed = SweepFolder(tmp_path / "s", g)
+    assert resumed.missing() == [] and list(resumed.done()) == [g.cells[0].key]
+
+
+def test_a_cell_names_an_unknown_body():
+    with pytest.raises(ValueError, match=r"body: expected one of \['arm', 'slider'\], got 'hand'"):
+        Cell(seed=0, noise=0.0, n_train=20, n_steps=30, n_components=6, body="hand")
+
+
 def test_another_grid_is_refused(tmp_path):
     SweepFolder(tmp_path / "s", grid())
     with pytest.raises(OutputError, match="another grid's sweep"):
@@ -267,6 +314,8 @@ def test_reproduce_never_imports_dask(tmp_path):
      "cell (K to fit, one at least held out), got K = 6 with N = 6"),
     (["--preset", "robustness", "--seeds", "0-4"], "--preset: robustness fixes the axes; "
      "expected none of --seeds with it"),
+    (["--body", "arm,arm"], "--body: expected distinct bodies, got 'arm,arm'"),
+    (["--body", "slider,hand"], "--body: expected one of arm, slider, got 'hand'"),
 ])
 def test_bad_options_are_one_line(argv, message, tmp_path):
     result = subprocess.run([str(EXE), "sweep", *argv, "--out", str(tmp_path / "s")],

@@ -38,14 +38,15 @@ def n_points(quick=False):
     return sum(len(v) for v in (QUICK_AXES if quick else AXES).values())
 
 
-def robustness_grid(config: Config, quick=False) -> Grid:
+def robustness_grid(config: Config, quick=False, bodies=("slider",)) -> Grid:
     """The curves' cells, a sweep preset: each axis varied alone around the base point, for
-    each seed (the reproduction's and the next two; its own alone if ``quick``)."""
+    each seed (the reproduction's and the next two; its own alone if ``quick``), on each of
+    ``bodies``."""
     base = dict(BASE, n_train=config.n_train, n_steps=config.n_steps) if quick else dict(BASE)
     seeds = (config.seed,) if quick else tuple(config.seed + i for i in range(3))
     return star_grid(seeds, QUICK_AXES if quick else AXES,
                      {**base, "n_components": config.n_components}, preset="robustness",
-                     n_test=config.n_test, n_new_starts=config.n_new_starts,
+                     bodies=bodies, n_test=config.n_test, n_new_starts=config.n_new_starts,
                      n_init=config.n_init)
 
 

@@ -51,13 +51,15 @@ def aggregate(grid: Grid, records: dict, failed=()) -> dict:
                         "methods": [*METHODS, STAND_STILL], "groups": out_groups})
 
 
-def along(sweep: dict, axis: str) -> list:
-    """The groups on ``axis``'s curve: every other axis at the sweep's base, sorted by it."""
+def along(sweep: dict, axis: str, body=None) -> list:
+    """The groups on ``axis``'s curve: every other axis at the sweep's base (the body at
+    ``body`` if given), sorted by it."""
+    base = {**sweep["base"], **({} if body is None else {"body": body})}
     others = [a for a in AXES if a not in ("seed", axis)]
 
     def on_curve(group):
-        return all(group[a] == sweep["base"][a] or (a == "n_components" and group[a] ==
-                   min(sweep["base"][a], group["n_train"])) for a in others)
+        return all(group[a] == base[a] or (a == "n_components" and group[a] ==
+                   min(base[a], group["n_train"])) for a in others)
     values = (sweep.get("curves") or {}).get(axis)
     return sorted((g for g in sweep["groups"] if on_curve(g)
                    and (values is None or g[axis] in values)), key=lambda g: g[axis])

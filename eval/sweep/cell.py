@@ -6,16 +6,17 @@ import time
 import traceback
 
 from ifc_bench import envs  # noqa: F401 - first: it sets MUJOCO_GL before MuJoCo loads
+from ifc_bench.ifc import RBFFeatures
 
 from ..blas import one_blas_thread
-from ..body import Body
+from ..body import Body, body_features
 from ..config import config_dict
 from ..paper import METHODS, STAND_STILL, evaluate, fit_models
 from ..pipeline import record, versions
 from ..schema import ifc_bench_version
 from .grid import Cell
 
-__all__ = ["CELL_SCHEMA", "run_cell", "summarize_level", "compute_cell"]
+__all__ = ["CELL_SCHEMA", "cell_body", "run_cell", "summarize_level", "compute_cell"]
 
 CELL_SCHEMA = "ifc-bench sweep cell 1"
 
@@ -32,12 +33,20 @@ def summarize_level(level) -> dict:
             "exp41_test_rel_l2": level["experiment_4_1"]["test"]["rel_l2_mean"]}
 
 
+def cell_body(cell: Cell) -> Body:
+    """The MuJoCo body of the cell's runs: ``cell.body`` with its joint-state features on the
+    default RBF grid, for the cell's T steps."""
+    return Body(body_features(cell.body, RBFFeatures()), lam=cell.config().lam,
+                n_steps=cell.n_steps, body=cell.body)
+
+
 def run_cell(cell: Cell, record_like=record) -> dict:
-    """The cell's summary: its own training set recorded on the MuJoCo body (stream RECORD of
-    its seed; ``record_like(config)``), the learners fitted and the protocol of 4.1 and 4.2
-    run at its one noise level. Depends on the cell alone, not on where it runs."""
+    """The cell's summary: its own training set recorded on the cell's MuJoCo body (stream
+    RECORD of its seed; ``record_like(config, body)``), the learners fitted and the protocol
+    of 4.1 and 4.2 run at its one noise level. Depends on the cell alone, not on where it
+    runs."""
     config = cell.config()
-    dataset = record_like(config)
+    dataset = record_like(config, cell_body(cell))
     fitted = fit_models(dataset, config)
     levels, _ = evaluate(dataset, fitted, Body.for_dataset(dataset, config.n_steps), config)
     return summarize_level(levels[0])

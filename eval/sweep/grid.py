@@ -5,12 +5,15 @@ from __future__ import annotations
 import dataclasses
 import itertools
 
+from ifc_bench.envs.bodies import BODIES
+
 from ..config import Config
 
-__all__ = ["AXES", "Cell", "Grid", "product_grid", "star_grid"]
+__all__ = ["AXES", "DEFAULT_BODY", "Cell", "Grid", "stored_grid", "product_grid", "star_grid"]
 
-AXES = ("seed", "noise", "n_train", "n_steps", "n_components")
-"""The axes a sweep varies; another (a body) is one more field of ``Cell``."""
+AXES = ("seed", "body", "noise", "n_train", "n_steps", "n_components")
+"""The axes a sweep varies: each is a field of ``Cell``; ``body`` is categorical."""
+DEFAULT_BODY = "slider"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,6 +26,8 @@ class Cell:
     n_train: int
     n_steps: int
     n_components: int
+    body: str = DEFAULT_BODY
+    """The body the cell records and imitates on (``envs.bodies.BODIES``)."""
     n_test: int = Config.n_test
     n_new_starts: int = Config.n_new_starts
     n_init: int = Config.n_init
@@ -33,11 +38,17 @@ class Cell:
                       n_steps=self.n_steps, n_components=self.n_components, n_test=self.n_test,
                       n_new_starts=self.n_new_starts, n_init=self.n_init)
 
+    def __post_init__(self):
+        if self.body not in BODIES:
+            raise ValueError(f"body: expected one of {sorted(BODIES)}, got {self.body!r}")
+
     @property
     def key(self) -> str:
-        """The cell's file name stem, unique in its grid (the fixed sizes are the grid's)."""
-        return (f"seed{self.seed}-noise{float(self.noise)!r}-N{self.n_train}-T{self.n_steps}"
-                f"-K{self.n_components}")
+        """The cell's file name stem, unique in its grid (the fixed sizes are the grid's); a
+        slider cell's has no body prefix, as before bodies were an axis."""
+        body = "" if self.body == DEFAULT_BODY else f"{self.body}-"
+        return (f"{body}seed{self.seed}-noise{float(self.noise)!r}-N{self.n_train}"
+                f"-T{self.n_steps}-K{self.n_components}")
 
     def group(self) -> tuple:
         """The cell's values on every axis but the seed: cells averaged over seeds."""
@@ -45,6 +56,18 @@ class Cell:
 
     def as_dict(self) -> dict:
         return {**dataclasses.asdict(self), "noise": float(self.noise)}
+
+    @staticmethod
+    def stored(record: dict) -> dict:
+        """A cell's dict as stored: one written before bodies were an axis is the slider's."""
+        return {"body": DEFAULT_BODY, **record}
+
+
+def stored_grid(record: dict) -> dict:
+    """grid.json as ``Grid.as_dict`` now writes it: a grid stored before bodies were an axis
+    is the slider's."""
+    return {**record, "base": {"body": DEFAULT_BODY, **record["base"]},
+            "cells": [Cell.stored(cell) for cell in record["cells"]]}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,9 +89,11 @@ class Grid:
                              f"{len(set(keys))} distinct")
         if not keys:
             raise ValueError("cells: expected at least one cell, got none")
+        if "body" not in self.base:  # a base point names its body, the first cell's by default
+            object.__setattr__(self, "base", {"body": self.cells[0].body, **self.base})
 
     def axis_values(self) -> dict:
-        """Axis → its sorted distinct values over the cells."""
+        """Axis → its sorted distinct values over the cells (bodies by name)."""
         return {axis: sorted({getattr(c, axis) for c in self.cells}) for axis in AXES}
 
     def as_dict(self) -> dict:
@@ -85,30 +110,35 @@ def _check_k(n_train, n_components):
                          f"least held out), got K = {n_components} with N = {n_train}")
 
 
-def product_grid(seeds, noise, n_train, n_steps, n_components, **sizes) -> Grid:
+def product_grid(seeds, noise, n_train, n_steps, n_components, bodies=(DEFAULT_BODY,),
+                 **sizes) -> Grid:
     """Every combination of the axes' values; ``sizes``: Cell's fixed fields (n_test, ...)."""
     cells = []
-    for s, sigma, n, t, k in itertools.product(seeds, noise, n_train, n_steps, n_components):
+    for s, body, sigma, n, t, k in itertools.product(seeds, bodies, noise, n_train, n_steps,
+                                                      n_components):
         _check_k(n, k)
-        cells.append(Cell(seed=s, noise=float(sigma), n_train=n, n_steps=t, n_components=k,
-                          **sizes))
-    base = {"noise": float(noise[0]), "n_train": n_train[0], "n_steps": n_steps[0],
-            "n_components": n_components[0]}
+        cells.append(Cell(seed=s, body=body, noise=float(sigma), n_train=n, n_steps=t,
+                          n_components=k, **sizes))
+    base = {"body": bodies[0], "noise": float(noise[0]), "n_train": n_train[0],
+            "n_steps": n_steps[0], "n_components": n_components[0]}
     return Grid(tuple(cells), base)
 
 
-def star_grid(seeds, axes, base, preset=None, **sizes) -> Grid:
+def star_grid(seeds, axes, base, preset=None, bodies=(DEFAULT_BODY,), **sizes) -> Grid:
     """Curves through one base point: each axis of ``axes`` varied alone, the others at
-    ``base`` (robustness's design); a cell on several curves runs once."""
+    ``base`` (robustness's design), on each of ``bodies``; a cell on several curves runs
+    once."""
     cells, seen = [], set()
-    for axis, values in axes.items():
-        for value in values:
-            point = {**base, axis: value}
-            k = min(point["n_components"], point["n_train"])
-            for seed in seeds:
-                cell = Cell(seed=seed, noise=float(point["noise"]), n_train=point["n_train"],
-                            n_steps=point["n_steps"], n_components=k, **sizes)
-                if cell.key not in seen:
-                    seen.add(cell.key)
-                    cells.append(cell)
-    return Grid(tuple(cells), dict(base), preset, dict(axes))
+    for body in bodies:
+        for axis, values in axes.items():
+            for value in values:
+                point = {**base, axis: value}
+                k = min(point["n_components"], point["n_train"])
+                for seed in seeds:
+                    cell = Cell(seed=seed, body=body, noise=float(point["noise"]),
+                                n_train=point["n_train"], n_steps=point["n_steps"],
+                                n_components=k, **sizes)
+                    if cell.key not in seen:
+                        seen.add(cell.key)
+                        cells.append(cell)
+    return Grid(tuple(cells), {"body": bodies[0], **base}, preset, dict(axes))

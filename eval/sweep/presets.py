@@ -7,5 +7,6 @@ from ..beyond.robustness import robustness_grid
 __all__ = ["PRESETS"]
 
 PRESETS = {"robustness": robustness_grid}
-"""Preset name → ``grid(config, quick)``: its cells around a base Config. The headline
-comparison needs no preset: it is the plain sweep's defaults (``ifc-bench sweep --seeds 0-9``)."""
+"""Preset name → ``grid(config, quick, bodies)``: its cells around a base Config, on each
+body. The headline comparison needs no preset: it is the plain sweep's defaults
+(``ifc-bench sweep --seeds 0-9``)."""

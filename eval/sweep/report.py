@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..files import atomic_write
-from ..plotting import METHOD_LABELS, panel_row, plt
+from ..plotting import METHOD_LABELS, panel_grid, plt
 from .aggregate import METRICS, along
 
 __all__ = ["FIGURE", "plot_sweep", "report_section", "write_report"]
@@ -22,36 +22,44 @@ def _swept(sweep):
 
 def plot_sweep(sweep, path, metric="field_error"):
     """One panel per swept axis, the others at the base: each method's mean over seeds with
-    its 95% band; one panel of the methods at the base point if no axis is swept."""
+    its 95% band; one panel of the methods at the base point if no axis is swept. One row of
+    panels per body (a categorical axis: the bodies are not on one curve)."""
     axes = list(sweep.get("curves") or {}) or _swept(sweep) or ["noise"]
-    fig, panels = panel_row(len(axes), 5.2)
-    for ax, axis in zip(panels, axes):
-        curve = along(sweep, axis)
-        x = np.array([g[axis] for g in curve], dtype=float)
-        for method in sweep["methods"]:
-            bands = [g[metric][method] for g in curve]
-            if not bands or any(b["mean"] is None for b in bands):
-                continue
-            line, = ax.plot(x, [b["mean"] for b in bands], "o-",
-                            label=METHOD_LABELS.get(method, method.replace("_", " ")))
-            ax.fill_between(x, [b["ci95"][0] for b in bands], [b["ci95"][1] for b in bands],
-                            color=line.get_color(), alpha=0.2)
-        if axis == "noise":
-            ax.set_xscale("symlog", linthresh=1e-4)
-        elif len(x) and x.min() > 0 and x.max() / x.min() > 5:
-            ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(_AXIS_LABELS[axis])
-        ax.set_ylabel(f"{_METRIC_LABELS[metric]} (mean over test tasks)")
-        others = ", ".join(f"{k} = {v:g}" for k, v in sweep["base"].items() if k != axis)
-        ax.set_title(others, fontsize=9)
-        ax.grid(alpha=0.3)
-    panels[0].legend(fontsize=8)
+    bodies = sweep["axes"]["body"]
+    fig, grid = panel_grid(len(bodies), len(axes), 5.2)
+    for body, panels in zip(bodies, grid):
+        for ax, axis in zip(panels, axes):
+            _plot_curve(ax, sweep, along(sweep, axis, body), axis, metric)
+            others = ", ".join(f"{k} = {v:g}" for k, v in sweep["base"].items()
+                               if k not in (axis, "body"))
+            ax.set_title(f"{body}: {others}", fontsize=9)
+    grid[0][0].legend(fontsize=8)
     n_seeds = max((len(g["seeds"]) for g in sweep["groups"]), default=0)
     fig.suptitle(f"Sweep: 4.2's {_METRIC_LABELS[metric]}; bands: 95% t-interval over "
                  f"{n_seeds} seed(s)")
     atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=110))
     plt.close(fig)
+
+
+def _plot_curve(ax, sweep, curve, axis, metric):
+    """Each method's mean along ``curve`` (groups), with its band."""
+    x = np.array([g[axis] for g in curve], dtype=float)
+    for method in sweep["methods"]:
+        bands = [g[metric][method] for g in curve]
+        if not bands or any(b["mean"] is None for b in bands):
+            continue
+        line, = ax.plot(x, [b["mean"] for b in bands], "o-",
+                        label=METHOD_LABELS.get(method, method.replace("_", " ")))
+        ax.fill_between(x, [b["ci95"][0] for b in bands], [b["ci95"][1] for b in bands],
+                        color=line.get_color(), alpha=0.2)
+    if axis == "noise":
+        ax.set_xscale("symlog", linthresh=1e-4)
+    elif len(x) and x.min() > 0 and x.max() / x.min() > 5:
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(_AXIS_LABELS[axis])
+    ax.set_ylabel(f"{_METRIC_LABELS[metric]} (mean over test tasks)")
+    ax.grid(alpha=0.3)
 
 
 def _fmt(band):
@@ -71,10 +79,10 @@ def report_section(sweep) -> str:
              "t-interval across seeds.", "", f"![sweep]({FIGURE})", ""]
     for metric in METRICS:
         lines += [f"### {_METRIC_LABELS[metric]}", "",
-                  "| σ | N | T | K | seeds | " + " | ".join(sweep["methods"]) + " |",
-                  "| --- " * (5 + len(sweep["methods"])) + "|"]
+                  "| body | σ | N | T | K | seeds | " + " | ".join(sweep["methods"]) + " |",
+                  "| --- " * (6 + len(sweep["methods"])) + "|"]
         for g in sweep["groups"]:
-            lines.append(f"| {g['noise']:g} | {g['n_train']} | {g['n_steps']} | "
+            lines.append(f"| {g['body']} | {g['noise']:g} | {g['n_train']} | {g['n_steps']} | "
                          f"{g['n_components']} | {len(g['seeds'])} | "
                          + " | ".join(_fmt(g[metric][m]) for m in sweep["methods"]) + " |")
         lines.append("")

@@ -14,7 +14,7 @@ from pathlib import Path
 from ..files import write_json_atomic
 from ..output import MARKER, OutputError, check_writable, claim
 from .cell import CELL_SCHEMA
-from .grid import Grid
+from .grid import Cell, Grid, stored_grid
 
 __all__ = ["SweepFolder"]
 
@@ -34,7 +34,7 @@ class SweepFolder:
             if not grid_file.is_file():
                 raise OutputError(f"--out: {self.path} is an ifc-bench folder but not a sweep "
                                   f"(no grid.json); expected a new --out")
-            stored = json.loads(grid_file.read_text())
+            stored = stored_grid(json.loads(grid_file.read_text()))
             if stored != grid.as_dict():
                 raise OutputError(
                     f"--out: {self.path} holds another grid's sweep ({len(stored['cells'])} "
@@ -63,7 +63,8 @@ class SweepFolder:
             path = self.cell_path(cell.key)
             if path.is_file():
                 record = json.loads(path.read_text())
-                if record.get("schema") == CELL_SCHEMA and record["cell"] == cell.as_dict():
+                if record.get("schema") == CELL_SCHEMA and (Cell.stored(record["cell"])
+                                                          == cell.as_dict()):
                     out[cell.key] = record
         return out
 
