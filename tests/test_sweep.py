@@ -271,6 +271,32 @@ def test_a_cell_names_an_unknown_body():
         Cell(seed=0, noise=0.0, n_train=20, n_steps=30, n_components=6, body="hand")
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
+def test_the_local_cluster_takes_a_free_local_http_port():
+    """With port 8787 taken, the engine's LocalCluster neither warns about it nor serves
+    HTTP beyond 127.0.0.1."""
+    import socket
+    import warnings
+
+    from ifc_bench.eval.sweep.engine import local_cluster
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+    except OSError:
+        pass                                   # taken already, which is the case tested
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with local_cluster(1) as cluster:
+                server = cluster.scheduler.http_server     # tornado's, its sockets by fd
+                port = server.port
+                hosts = {sock.getsockname()[0] for sock in server._sockets.values()}
+    finally:
+        holder.close()
+    assert not [w for w in caught if "HTTP server" in str(w.message)]
+    assert port != 8787 and hosts == {"127.0.0.1"}
+
+
 def test_another_grid_is_refused(tmp_path):
     SweepFolder(tmp_path / "s", grid())
     with pytest.raises(OutputError, match="another grid's sweep"):

@@ -51,8 +51,10 @@ def dask_available() -> bool:
 def local_cluster(n_workers=None):
     """An in-process LocalCluster on 127.0.0.1: one single-threaded worker process per core."""
     from distributed import LocalCluster
+    # the scheduler's HTTP server (health checks, and the dashboard if bokeh is installed)
+    # on a free local port: with None it still takes 8787 and warns when that port is taken
     return LocalCluster(n_workers=n_workers or os.cpu_count(), threads_per_worker=1,
-                        processes=True, host="127.0.0.1", dashboard_address=None,
+                        processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                         env=ONE_THREAD)
 
 
