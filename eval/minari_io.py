@@ -38,7 +38,7 @@ from ifc_bench.ifc import mix
 
 from .dataset import DemoDataset, dataset_from_contents, dataset_header, load_dataset
 from .files import DatasetError, fsync_directory
-from .output import OutputError
+from .output import OutputError, exchange
 from .schema import fail, ifc_bench_version, position_range
 
 __all__ = ["PREFIX", "INSTALL", "HEADER_KEY", "MinariUnavailableError", "require_minari",
@@ -138,7 +138,9 @@ def export_minari(dataset: DemoDataset, name, force=False) -> Path:
     """Write ``dataset`` as the local Minari dataset ``name``; returns its folder.
 
     It is built in a hidden folder of Minari's datasets folder and renamed into place when
-    complete. An existing dataset of that name is an OutputError unless ``force``.
+    complete. An existing dataset of that name is an OutputError unless ``force``, which on
+    Linux swaps the new one in with one ``renameat2`` exchange (``output.exchange``), so the
+    name holds the whole old dataset or the whole new one at every instant.
     """
     minari = require_minari()
     from gymnasium import spaces
@@ -176,9 +178,12 @@ def export_minari(dataset: DemoDataset, name, force=False) -> Path:
         if namespace is not None and namespace not in list_local_namespaces():
             create_namespace(namespace)
         target.parent.mkdir(parents=True, exist_ok=True)
-        if target.exists() or target.is_symlink():          # --force: the old one goes last
-            os.replace(target, stage / "replaced")
-        os.replace(stage / name, target)
+        if target.exists() or target.is_symlink():   # --force: swapped whole where it can be
+            if not exchange(stage / name, target):        # the old one is left in stage
+                os.replace(target, stage / "replaced")
+                os.replace(stage / name, target)
+        else:
+            os.replace(stage / name, target)
         fsync_directory(target.parent)
     finally:
         shutil.rmtree(stage, ignore_errors=True)

@@ -133,7 +133,7 @@ def clean_stale(target: Path):
         shutil.rmtree(stale, ignore_errors=True)
 
 
-def _exchange(a: Path, b: Path) -> bool:
+def exchange(a: Path, b: Path) -> bool:
     """Swap two paths atomically (Linux renameat2); False where the call is not available."""
     libc_name = ctypes.util.find_library("c")
     if libc_name is None:
@@ -186,7 +186,7 @@ class staged_directory:
         fsync_directory(self.stage)
         _fault("before-swap")
         if self.target.is_dir() and not self.target.is_symlink():
-            if _exchange(self.stage, self.target):
+            if exchange(self.stage, self.target):
                 _fault("after-exchange")                # the new results are in place
                 shutil.rmtree(self.stage, ignore_errors=True)
             else:

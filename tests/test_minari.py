@@ -162,6 +162,32 @@ def test_an_existing_name_is_refused_unless_force(demos, root, capsys):
                                                                 "slider-v0"]
 
 
+def test_force_swaps_the_dataset_in_whole(demos, root, capsys):
+    """On Linux --force never leaves the name empty between two renames: with os.replace
+    broken in minari_io, the export still replaces the old dataset, by one exchange."""
+    import sys
+
+    from ifc_bench.eval import minari_io
+    if not sys.platform.startswith("linux"):
+        pytest.skip("renameat2's exchange is Linux's")
+    _, path = demos
+    argv = ["export", "--minari", "ifc/slider-v0", "--dataset", str(path)]
+    assert cli.main(argv) == 0
+    data = root / "ifc" / "slider-v0" / "data" / "main_data.hdf5"
+    before = data.stat().st_mtime_ns
+
+    def no_replace(*args):
+        raise AssertionError(f"os.replace{args}: a two-rename swap")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(minari_io.os, "replace", no_replace)
+        assert cli.main([*argv, "--force"]) == 0
+    assert data.stat().st_mtime_ns != before
+    assert len(load_minari("ifc/slider-v0")) == len(demos[0])
+    assert sorted(p.name for p in (root / "ifc").iterdir()) == ["namespace_metadata.json",
+                                                                "slider-v0"]
+    capsys.readouterr()
+
+
 @pytest.mark.parametrize("argv, needle", [
     (["export", "--minari", "no-version"], "--minari: expected a Minari dataset id"),
     (["export", "--minari", "../x-v0"], "--minari: expected a Minari dataset id"),
