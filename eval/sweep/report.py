@@ -35,7 +35,8 @@ def plot_sweep(sweep, path, metric="field_error"):
             ax.set_title(f"{body}: {others}", fontsize=9)
     grid[0][0].legend(fontsize=8)
     n_seeds = max((len(g["seeds"]) for g in sweep["groups"]), default=0)
-    fig.suptitle(f"Sweep: 4.2's {_METRIC_LABELS[metric]}; bands: 95% t-interval over "
+    # two lines: one panel is narrower than the title
+    fig.suptitle(f"Sweep: 4.2's {_METRIC_LABELS[metric]}\nbands: 95% t-interval over "
                  f"{n_seeds} seed(s)")
     atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=110))
     plt.close(fig)
