@@ -11,6 +11,17 @@ h_m), the taps of a linear actuator's discrete response, the velocity realized o
 t is y_t = Σ_k h_k u_{t−k} (commands before the first are 0: the body starts at rest), and Φ_t
 becomes Σ_k h_k (−λ J(q_{t−k})ᵀ). A transition whose m predecessors include a masked one is
 dropped as well. The default (1,) is the paper's first-order agent.
+
+Observation noise on the recorded positions does not enter Y as white noise: with q̃_t =
+q_t + n_t, n_t ~ N(0, σ_q²) white, the finite difference carries (n_{t+1} − n_t)/δt, of
+variance 2σ_q²/δt² and covariance −σ_q²/δt² between consecutive transitions (lag-1
+correlation −½), independent per state coordinate. ``position_noise`` = r models the velocity
+errors of consecutive kept transitions as σ²(I + r·K), K tridiagonal with 2 on the diagonal and
+−1 beside it (a dropped transition breaks the chain), r = (σ_q/δt)²/σ² the position noise
+relative to white velocity noise σ² (the model's own error). The statistics then are the
+generalized least-squares ones, G = ΦᵀC⁻¹Φ, h = ΦᵀC⁻¹Y, YᵀC⁻¹Y with C = I + rK, solved per
+demonstration and coordinate with a banded Cholesky factorization (O(T)). r = 0, the default,
+is ordinary least squares. ``regression_data`` returns the ordinary (unwhitened) Y and Φ.
 """
 
 from __future__ import annotations
@@ -19,10 +30,11 @@ import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.linalg import solveh_banded
 
 from .features import RBFFeatures
 from .trajectory import Trajectory, as_trajectories
-from .validation import check_lam, check_response
+from .validation import check_lam, check_nonneg, check_response
 
 __all__ = ["regression_data", "DemoStats", "demo_stats", "as_demo_stats"]
 
@@ -158,20 +170,24 @@ class DemoStats:
 
 def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.0,
                positions=None, mask=None, dt=None, response=(1.0,),
-               name="trajectories") -> DemoStats:
+               name="trajectories", position_noise=0.0) -> DemoStats:
     """Sufficient statistics of each demonstration (eq. 2, then ΦᵀΦ, ΦᵀY, YᵀY).
 
     Either ``trajectories`` (a sequence of Trajectory), or ``trajectories=None`` with the
     batched arrays ``positions`` (N, T + 1, S), ``mask`` (N, T) and ``dt``. ``response``: the
     actuator's velocity-response taps (module docstring); default the first-order agent.
-    ``name`` is the argument that errors name.
+    ``name`` is the argument that errors name. ``position_noise`` (r >= 0): the generalized
+    least-squares statistics of differenced position noise (module docstring); 0 is ordinary
+    least squares.
     """
     lam = check_lam(lam)
     response = check_response(response)
+    position_noise = check_nonneg(position_noise, "position_noise")
     if trajectories is not None:
         trajectories = as_trajectories(trajectories, name)
         return DemoStats.concatenate([
-            _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, response, i)
+            _batched_stats(t.positions[None], t.mask[None], t.dt, features, lam, response, i,
+                           position_noise)
             for i, t in enumerate(trajectories)])
     if positions is None or mask is None or dt is None:
         raise ValueError("demo_stats: expected trajectories, or positions, mask and dt")
@@ -180,7 +196,8 @@ def demo_stats(trajectories: Sequence[Trajectory], features: RBFFeatures, lam=1.
     if positions.ndim != 3 or mask.shape != positions.shape[:1] + (positions.shape[1] - 1,):
         raise ValueError(f"positions, mask: expected shapes (N, T + 1, S) and (N, T), "
                          f"got {positions.shape} and {mask.shape}")
-    return _batched_stats(positions, mask, dt, features, lam, response)
+    return _batched_stats(positions, mask, dt, features, lam, response,
+                          position_noise=position_noise)
 
 
 def as_demo_stats(demonstrations, features: RBFFeatures, lam) -> DemoStats:
@@ -199,7 +216,17 @@ def as_demo_stats(demonstrations, features: RBFFeatures, lam) -> DemoStats:
                       name="demonstrations")
 
 
-def _batched_stats(positions, mask, dt, features, lam, response, offset=0):
+def _differenced_noise_solve(keep, rhs, ratio):
+    """C_i⁻¹ rhs_i per demonstration, C = I + ratio·K on its kept transitions (module
+    docstring): keep (N, T) bool, rhs (N, T, R) zero on dropped rows → (N, T, R)."""
+    n, t = keep.shape
+    bands = np.zeros((n, 2, t))                              # upper form of solveh_banded
+    bands[:, 1] = 1.0 + 2.0 * ratio * keep
+    bands[:, 0, 1:] = -ratio * (keep[:, 1:] & keep[:, :-1])
+    return np.stack([solveh_banded(bands[i], rhs[i]) for i in range(n)])
+
+
+def _batched_stats(positions, mask, dt, features, lam, response, offset=0, position_noise=0.0):
     """DemoStats of equal-length trajectories: (N, T + 1, S), (N, T)."""
     n, s = positions.shape[0], features.n_states
     qs, ys, keeps = zip(*(_transitions(positions[i], dt, mask[i], s, index=offset + i)
@@ -210,6 +237,17 @@ def _batched_stats(positions, mask, dt, features, lam, response, offset=0):
     jac = jac * w[..., None]                                # (N, T, F, S), dropped rows zero
     phi = -lam * np.swapaxes(jac, 2, 3).reshape(n, -1, features.n_features)   # (N, T·S, F)
     yv = (y * w).reshape(n, -1)                             # (N, T·S)
-    gram = np.matmul(np.swapaxes(phi, 1, 2), phi)
-    moment = np.einsum("nmf,nm->nf", phi, yv)
-    return DemoStats(gram, moment, np.einsum("nm,nm->n", yv, yv), s * keep.sum(axis=1))
+    if position_noise:
+        # C⁻¹ acts along time, coordinate by coordinate: rows of phi and yv are (t, s).
+        t_steps = keep.shape[1]
+        columns = np.concatenate([phi.reshape(n, t_steps, s * features.n_features),
+                                  yv.reshape(n, t_steps, s)], axis=2)
+        solved = _differenced_noise_solve(keep, columns, position_noise)
+        wphi = solved[..., :-s].reshape(phi.shape)
+        wy = solved[..., -s:].reshape(yv.shape)
+    else:
+        wphi, wy = phi, yv
+    gram = np.matmul(np.swapaxes(phi, 1, 2), wphi)
+    gram = (gram + np.swapaxes(gram, 1, 2)) / 2 if position_noise else gram
+    moment = np.einsum("nmf,nm->nf", phi, wy)
+    return DemoStats(gram, moment, np.einsum("nm,nm->n", yv, wy), s * keep.sum(axis=1))

@@ -172,3 +172,66 @@ def test_response_drops_transitions_after_a_masked_one():
     assert demo_stats([traj], features, response=(0.8, 0.15, 0.05)).n_samples[0] == 2 * 27
     with pytest.raises(ValueError, match="response"):
         demo_stats([traj], features, response=[np.nan])
+
+
+def _differenced_noise_covariance(keep, ratio):
+    """I + ratio·K on the kept transitions (ifc.regression's docstring), built densely."""
+    kept = np.flatnonzero(keep)
+    c = np.eye(kept.size) * (1 + 2 * ratio)
+    for a in range(kept.size - 1):
+        if kept[a + 1] == kept[a] + 1:
+            c[a, a + 1] = c[a + 1, a] = -ratio
+    return kept, c
+
+
+def test_position_noise_statistics_are_generalized_least_squares():
+    # Mask gaps break the lag-1 chain; a response tap drops the transition after each gap.
+    features = RBFFeatures()
+    rng = np.random.default_rng(7)
+    mask = np.zeros(30, bool)
+    mask[[3, 4, 20]] = True
+    trajs = [_trajectory(rng, mask=mask), _trajectory(rng, n=12)]
+    taps = (0.8, 0.2)
+    stats = demo_stats(trajs, features, lam=0.7, response=taps, position_noise=3.0)
+    for i, traj in enumerate(trajs):
+        y, phi = regression_data(traj, features, lam=0.7, response=taps)
+        keep = ~traj.mask
+        keep[1:] &= ~traj.mask[:-1]
+        _, c = _differenced_noise_covariance(keep, 3.0)
+        w = np.kron(np.linalg.inv(c), np.eye(2))        # rows of y and phi are (t, s)
+        assert np.allclose(stats.gram[i], phi.T @ w @ phi)
+        assert np.allclose(stats.moment[i], phi.T @ w @ y)
+        assert np.isclose(stats.yy[i], y @ w @ y)
+        assert stats.n_samples[i] == y.size
+    plain = demo_stats(trajs, features, lam=0.7, response=taps)
+    same = demo_stats(trajs, features, lam=0.7, response=taps, position_noise=0.0)
+    for name in ("gram", "moment", "yy", "n_samples"):
+        assert np.array_equal(getattr(plain, name), getattr(same, name))
+    with pytest.raises(ValueError, match="position_noise"):
+        demo_stats(trajs, features, position_noise=-1.0)
+
+
+def test_position_noise_model_estimates_better_under_position_noise():
+    # Positions observed with white noise: the finite-difference velocities carry lag-1
+    # correlated noise, which the generalized least-squares statistics model.
+    from ifc_bench.ifc import flat_betas
+    features = RBFFeatures()
+    rng = np.random.default_rng(8)
+    beta = rng.standard_normal(25) * 0.1
+    q, positions = np.array([0.3, 0.6]), []
+    positions.append(q)
+    for _ in range(200):
+        q = q + 0.02 * GradientPolicy(features, beta).raw(q)
+        positions.append(q)
+    clean = np.array(positions)
+    errors = {0.0: [], 100.0: []}
+    for _ in range(20):
+        seen = clean + rng.normal(0, 2e-3, clean.shape)
+        traj = Trajectory(seen, np.zeros((200, 2)), np.zeros(200, bool), 0.02)
+        y_clean, phi_clean = regression_data(Trajectory(clean, traj.commands, traj.mask, 0.02),
+                                             features)
+        for ratio in errors:
+            stats = demo_stats([traj], features, position_noise=ratio)
+            b = flat_betas(stats, stats.relative_ridge(1e-4))[0]
+            errors[ratio].append(np.linalg.norm(phi_clean @ (b - beta)))
+    assert np.mean(errors[100.0]) < 0.5 * np.mean(errors[0.0])
