@@ -73,6 +73,12 @@ class Body:
         return batch_policy_rollout(policy, starts, self.n_steps, body=self.spec)
 
     @classmethod
+    def named(cls, body, *, lam, n_steps):
+        """The body ``body`` (a name or spec) with its joint-state features on the default
+        RBF grid (``body_features``): what a new recording runs on."""
+        return cls(body_features(body, RBFFeatures()), lam=lam, n_steps=n_steps, body=body)
+
+    @classmethod
     def for_dataset(cls, dataset, n_steps):
         """The body a dataset was recorded on, for trajectories of ``n_steps`` steps."""
         return cls(dataset.make_features(), lam=dataset.lam, n_steps=n_steps, body=dataset.body)

@@ -12,11 +12,11 @@ from ifc_bench.envs.errors import RenderingUnavailableError
 from ifc_bench.ifc import RBFFeatures
 
 from . import pipeline
-from .blas import one_blas_thread
 from .beyond import SECTIONS
 from .beyond.robustness import n_points
 from .beyond.run import run_section
-from .body import Body, body_features
+from .blas import one_blas_thread
+from .body import Body
 from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
@@ -34,8 +34,8 @@ from .paper import evaluate_messages, fit_messages, load_report_results
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .sweep import product_grid
-from .sweep.grid import DEFAULT_BODY
 from .sweep.engine import dask_available
+from .sweep.grid import DEFAULT_BODY
 from .sweep.presets import PRESETS
 from .sweep.run import run_sweep
 
@@ -96,8 +96,7 @@ def _scaling_note(demonstrator, ctrl_range):
 
 def _body(args, config: Config) -> Body:
     """The --body to record on, with its joint-state features on the default RBF grid."""
-    return Body(body_features(args.body, RBFFeatures()), lam=config.lam,
-                n_steps=config.n_steps, body=args.body)
+    return Body.named(args.body, lam=config.lam, n_steps=config.n_steps)
 
 
 def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):

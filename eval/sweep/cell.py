@@ -6,10 +6,9 @@ import time
 import traceback
 
 from ifc_bench import envs  # noqa: F401 - first: it sets MUJOCO_GL before MuJoCo loads
-from ifc_bench.ifc import RBFFeatures
 
 from ..blas import one_blas_thread
-from ..body import Body, body_features
+from ..body import Body
 from ..config import config_dict
 from ..paper import METHODS, STAND_STILL, evaluate, fit_models
 from ..pipeline import record, versions
@@ -36,8 +35,7 @@ def summarize_level(level) -> dict:
 def cell_body(cell: Cell) -> Body:
     """The MuJoCo body of the cell's runs: ``cell.body`` with its joint-state features on the
     default RBF grid, for the cell's T steps."""
-    return Body(body_features(cell.body, RBFFeatures()), lam=cell.config().lam,
-                n_steps=cell.n_steps, body=cell.body)
+    return Body.named(cell.body, lam=cell.config().lam, n_steps=cell.n_steps)
 
 
 def run_cell(cell: Cell, record_like=record) -> dict:
