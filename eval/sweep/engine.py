@@ -1,6 +1,8 @@
-"""The sweep on dask.distributed: the missing cells submitted, their results stored as they come.
+"""Independent tasks on dask.distributed: the sweep's missing cells, LASA's held-out shapes.
 
-Dask is imported only here, inside the functions, so that nothing else of ifc-bench needs it.
+``arrivals`` submits the tasks and yields each outcome as it comes; ``run_cells`` stores each
+cell on arrival, ``run_tasks`` returns the results in the tasks' order. Dask is imported only
+here, inside the functions, so that nothing else of ifc-bench needs it.
 """
 
 from __future__ import annotations
@@ -10,12 +12,13 @@ import dataclasses
 import os
 import time
 import traceback
+import uuid
 
 from .cell import compute_cell
 from .store import SweepFolder
 
-__all__ = ["ONE_THREAD", "SweepRun", "dask_available", "local_cluster", "connect",
-           "run_cells"]
+__all__ = ["ONE_THREAD", "SweepRun", "ClusterUnavailable", "TaskFailed", "dask_available", "local_cluster", "connect",
+           "n_workers", "arrivals", "run_cells", "run_tasks"]
 
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """The environment of every worker process the engine starts: BLAS pinned to one thread."""
@@ -37,6 +40,11 @@ class SweepRun:
     wall_s: float
     """From the first submission to the last result."""
     n_workers: int
+
+
+class ClusterUnavailable(RuntimeError):
+    """The dask cluster asked for cannot be had (no scheduler answers at the address, or no
+    dask to reach it with): one line naming the option."""
 
 
 def dask_available() -> bool:
@@ -63,7 +71,13 @@ def connect(scheduler=None, n_workers=None):
     from distributed import Client
     address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if address:
-        with Client(address, timeout="20s") as client:
+        try:
+            client = Client(address, timeout="20s")
+        except (OSError, ValueError) as exc:   # nothing listening, or no address dask reads
+            origin = "--scheduler" if scheduler else "DASK_SCHEDULER_ADDRESS"
+            raise ClusterUnavailable(f"{origin}: expected a dask scheduler answering at "
+                                       f"{address}, got: {' '.join(str(exc).split())}") from None
+        with client:
             yield client
         return
     with local_cluster(n_workers) as cluster, Client(cluster) as client:
@@ -78,27 +92,52 @@ def _lost(cell, exc):
             "cpu_s": None}
 
 
+def n_workers(client) -> int:
+    """The workers connected to ``client``'s scheduler now."""
+    return len(client.scheduler_info(n_workers=-1)["workers"])
+
+
+def arrivals(client, fn, tasks, keys, shared=()):
+    """Submit ``fn(task, *shared)`` for each task under its key; yield (index, result, None)
+    or (index, None, exception) per task as each finishes, in arrival order.
+
+    ``shared``: arguments every task gets (dask futures from ``client.scatter`` among them).
+    Each future is released once yielded; closing the generator early cancels the rest.
+    """
+    from distributed import as_completed
+    # pure=False: a result is never taken from another client's cache
+    futures = [client.submit(fn, task, *shared, key=key, pure=False, retries=0)
+               for task, key in zip(tasks, keys, strict=True)]
+    index = {future.key: i for i, future in enumerate(futures)}
+    try:
+        for future in as_completed(futures):
+            try:
+                outcome = (index[future.key], future.result(), None)
+            except Exception as exc:  # the task raised, or KilledWorker: the scheduler gave up
+                outcome = (index[future.key], None, exc)
+            future.release()
+            yield outcome
+    finally:
+        pending = [future for future in futures if not future.done()]
+        if pending:
+            client.cancel(pending)
+
+
 def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
     """Compute ``folder``'s missing cells on ``client``'s workers, storing each on arrival.
 
     A worker that dies has its cells rerun elsewhere by the scheduler; a cell that raises is
     stored as a failure and the others go on. ``progress(message)`` after each cell.
     """
-    from distributed import as_completed
     say = progress or (lambda message: None)
     todo = folder.missing()
-    by_key = {cell.key: cell for cell in todo}
-    n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+    workers = n_workers(client)
     start = time.perf_counter()
-    # pure=False: a cell's result is never taken from another client's cache
-    futures = [client.submit(compute_cell, cell, key=f"cell-{cell.key}", pure=False,
-                             retries=0) for cell in todo]
     ran, failed, compute_s, cpu_s = [], [], {}, {}
-    for future in as_completed(futures):
-        cell = by_key[future.key.removeprefix("cell-")]
-        try:
-            outcome = future.result()
-        except Exception as exc:  # KilledWorker and the like: the scheduler gave up
+    for i, outcome, exc in arrivals(client, compute_cell, todo,
+                                    [f"cell-{cell.key}" for cell in todo]):
+        cell = todo[i]
+        if exc is not None:  # compute_cell catches a cell's own errors: this is dask's
             outcome = _lost(cell, exc)
         folder.write(outcome)
         ran.append(cell.key)
@@ -106,6 +145,39 @@ def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
         if not outcome["ok"]:
             failed.append(cell.key)
         say(f"{cell.key}" + ("" if outcome["ok"] else f" FAILED: {outcome['error']}"))
-        future.release()
     return SweepRun(len(folder.grid.cells), len(folder.grid.cells) - len(todo), ran, failed,
-                    compute_s, cpu_s, time.perf_counter() - start, n_workers)
+                    compute_s, cpu_s, time.perf_counter() - start, workers)
+
+
+class TaskFailed(RuntimeError):
+    """A task of ``run_tasks`` raised (or dask lost it); ``name`` says which, ``error`` why."""
+
+    def __init__(self, name, error):
+        super().__init__(f"{name}: {type(error).__name__}: {error}")
+        self.name, self.error = name, error
+
+
+def run_tasks(client, fn, tasks, names, shared=(), progress=None) -> list:
+    """``[fn(task, *shared) for task in tasks]``, computed on ``client``'s workers.
+
+    ``names``: one per task, unique, for the keys and messages. ``shared``: arguments every
+    task gets, scattered to every worker once (not once per task). ``progress(name, result)``
+    after each task, in arrival order. The first task that raises cancels the others and is
+    raised as ``TaskFailed`` naming it.
+    """
+    names = list(names)
+    if len(set(names)) != len(names) or len(names) != len(tasks):
+        raise ValueError(f"names: expected one unique name per task ({len(tasks)}), got "
+                         f"{len(names)} names, {len(set(names))} distinct")
+    shared = client.scatter(list(shared), broadcast=True, hash=False) if shared else []
+    run = uuid.uuid4().hex[:8]     # keys unique to this call, on a scheduler shared by others
+    results = [None] * len(tasks)
+    stream = arrivals(client, fn, tasks, [f"{name}-{run}" for name in names], shared)
+    with contextlib.closing(stream):
+        for i, result, exc in stream:
+            if exc is not None:
+                raise TaskFailed(names[i], exc) from exc
+            results[i] = result
+            if progress:
+                progress(names[i], result)
+    return results
