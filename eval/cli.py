@@ -22,8 +22,9 @@ from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
 from .files import DatasetError, write_json_atomic
 from .lasa.command import messages as lasa_messages
-from .lasa.command import run_lasa
+from .lasa.command import NO_DASK, lasa_engine, run_lasa
 from .lasa.data import LasaUnavailableError
+from .lasa.loso import HeldOutShapeFailed
 from .memory import memory_refusal
 from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
                         load_demonstrations, require_minari)
@@ -34,7 +35,7 @@ from .paper import evaluate_messages, fit_messages, load_report_results
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .sweep import product_grid
-from .sweep.engine import dask_available
+from .sweep.engine import ClusterUnavailable, dask_available
 from .sweep.presets import PRESETS
 from .sweep.run import run_sweep
 
@@ -192,9 +193,12 @@ def _run(args):
     if _needs_rendering(args):
         require_rendering()  # before any work, not after the fits
     if args.command == "lasa":
+        engine = lasa_engine(args.scheduler, args.workers)    # UsageError, before any work
+        if engine is None:
+            print(f"ifc-bench: note: {NO_DASK}", file=sys.stderr)
         progress = Progress(lasa_messages(args.quick))
         run_lasa(args.out, seed=args.seed, quick=args.quick, videos=not args.no_videos,
-                 force=args.force, progress=progress)
+                 force=args.force, progress=progress, engine=engine)
         progress.close()
         return
     if args.command in SECTION_COMMANDS or args.command == "beyond":
@@ -292,10 +296,10 @@ def main(argv=None):
         with one_blas_thread():  # same bytes on every core count
             _run(args)
     except (UsageError, DatasetError, OutputError, LasaUnavailableError,
-            MinariUnavailableError) as exc:
+            MinariUnavailableError, ClusterUnavailable) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
-    except CellsFailed as exc:
+    except (CellsFailed, HeldOutShapeFailed) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 1
     except RenderingUnavailableError as exc:

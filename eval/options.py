@@ -125,9 +125,31 @@ def _sweep_options(parser):
                         help="evaluation tasks per cell (default 100)")
     parser.add_argument("--quick", action="store_true",
                         help="the reduced sizes of 'reproduce --quick' in every cell")
-    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                        help="a running dask scheduler (default $DASK_SCHEDULER_ADDRESS, "
-                             "else a local cluster of one worker process per core)")
+    _cluster_options(parser, "its cells")
+
+
+SCHEMES = ("tcp", "tls", "ucx", "ws", "wss")
+"""The dask transports a scheduler's address may name."""
+
+
+def _scheduler_address(text):
+    """'tcp://HOST:PORT' (or another of ``SCHEMES``): checked for form, not reached yet."""
+    scheme, sep, rest = text.partition("://")
+    host, colon, port = rest.rpartition(":")
+    if not (sep and scheme in SCHEMES and colon and host and not any(c.isspace() for c in text)
+            and port.isascii() and port.isdigit() and 1 <= int(port) <= 65535):
+        raise argparse.ArgumentTypeError(
+            f"--scheduler: expected a dask scheduler's address SCHEME://HOST:PORT, SCHEME one "
+            f"of {', '.join(SCHEMES)}, PORT in [1, 65535], got {text!r}")
+    return text
+
+
+def _cluster_options(parser, what):
+    """--scheduler and --workers: where the dask workers that compute ``what`` are."""
+    parser.add_argument("--scheduler", type=_scheduler_address, metavar="tcp://HOST:PORT",
+                        help=f"a running dask scheduler to compute {what} (default "
+                             f"$DASK_SCHEDULER_ADDRESS, else a local cluster of one worker "
+                             f"process per core)")
     parser.add_argument("--workers", type=_int_in("--workers", 1, 1024), metavar="W",
                         help="workers of the local cluster (default: one per core)")
 
@@ -242,6 +264,7 @@ def build_parser(version="unknown"):
     p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                    help="random seed (default 0); the same seed gives the same results.json")
     p.add_argument("--quick", action="store_true", help="four shapes, K in {2, 3}: for tests")
+    _cluster_options(p, "the 30 held-out shapes (without dask installed: in-process)")
     _export_command(sub)
     # One subcommand per registered section (its title is the help line), then all of them.
     for name, help_text in (*((command, SECTIONS[section].title)

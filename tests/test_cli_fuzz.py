@@ -18,6 +18,7 @@ import dataclasses
 import io
 import json
 import os
+import re
 from pathlib import Path
 from unittest import mock
 
@@ -65,7 +66,8 @@ def _value_options():
 
 OPTIONS = _value_options()
 INT_RANGES = {"--seed": (0, None), "--n-train": (1, 100_000), "--n-test": (1, 100_000),
-              "--n-steps": (2, 100_000), "--n-components": (1, 25), "--max-videos": (1, 64)}
+              "--n-steps": (2, 100_000), "--n-components": (1, 25), "--max-videos": (1, 64),
+              "--workers": (1, 1024)}
 """The options' ranges as the README and results.json's schema state them."""
 
 
@@ -93,6 +95,12 @@ _NUMBERISH = st.one_of(
     st.text(max_size=12))
 
 
+def _valid_address(text):
+    """A dask scheduler's address as ``lasa --scheduler`` takes it: SCHEME://HOST:PORT."""
+    found = re.fullmatch(r"(tcp|tls|ucx|ws|wss)://(\S+):([0-9]+)", text)
+    return bool(found) and 1 <= int(found[3]) <= 65535
+
+
 def _bad_value(option):
     """Values the option must refuse."""
     if option in INT_RANGES:
@@ -101,6 +109,12 @@ def _bad_value(option):
     if option == "--body":
         return st.one_of(st.sampled_from(["", "Slider", "arm3", "slider,arm", "--"]),
                          st.text(max_size=12)).filter(lambda t: t not in ("slider", "arm"))
+    if option == "--scheduler":
+        return st.one_of(st.sampled_from(["", "127.0.0.1:8786", "tcp://", "tcp://:8786",
+                                          "tcp://host", "tcp://host:0", "tcp://host:65536",
+                                          "tcp://host:８７", "tcp://host:²", "http://host:80",
+                                          "tcp://my host:8786", "--"]),
+                         st.text(max_size=24)).filter(lambda t: not _valid_address(t))
     if option == "--noise":
         return st.one_of(_NUMBERISH, st.lists(_NUMBERISH, min_size=1, max_size=4).map(
             ",".join)).filter(lambda t: not _valid_noise(t))

@@ -18,12 +18,15 @@ from ifc_bench.eval.output import MARKER  # noqa: E402
 
 @pytest.fixture(scope="module")
 def quick_lasa(tmp_path_factory):
-    """One ``ifc-bench lasa --quick`` run, with a video where OpenGL renders."""
+    """One ``ifc-bench lasa --quick`` run, with a video where OpenGL renders; its held-out
+    shapes on a local dask cluster of 2 workers where dask is installed."""
     from ifc_bench.envs.render import gl_status
 
     out = tmp_path_factory.mktemp("lasa") / "results-lasa"
     videos = gl_status()[0]
-    result = run("lasa", "--quick", "--out", str(out), *(() if videos else ("--no-videos",)))
+    workers = ("--workers", "2") if importlib.util.find_spec("distributed") else ()
+    result = run("lasa", "--quick", "--out", str(out), *workers,
+                 *(() if videos else ("--no-videos",)))
     assert result.returncode == 0, result.stderr
     return out, videos
 
@@ -57,8 +60,13 @@ def test_the_folder_holds_results_report_figures_and_videos(quick_lasa):
 
 @pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
 def test_the_same_seed_gives_the_same_results_json(quick_lasa, tmp_path):
+    """The command's run (its held-out shapes on 2 dask workers) and one in-process."""
     out, _ = quick_lasa
-    run_lasa(tmp_path / "again", quick=True, videos=False)
+    if importlib.util.find_spec("distributed"):
+        assert json.loads((out / "timing.json").read_text())["leave_one_shape_out_workers"] == 2
+    run_lasa(tmp_path / "again", quick=True, videos=False)     # no engine: in-process
+    assert json.loads((tmp_path / "again" / "timing.json").read_text())[
+        "leave_one_shape_out_workers"] is None
     assert (tmp_path / "again" / "results.json").read_bytes() == \
         (out / "results.json").read_bytes()
 

@@ -15,15 +15,17 @@ import numpy as np
 
 from ifc_bench.ifc import BehaviorCloning
 
+from ..blas import one_blas_thread
 from ..body import Body
 from ..paper.methods import cost_betas
 from ..paper.tuning import validation_split
+from ..sweep.engine import TaskFailed, run_tasks
 from .scores import cloning_losses, cost_losses, trajectory_scores
 from .selection import Validation, fit_full, k_ladder, refined, tune_full
 from .shapes import starts_of
 
-__all__ = ["COST", "METHODS", "STAND_STILL", "METRICS", "choose", "held_out_shape",
-           "leave_one_shape_out"]
+__all__ = ["COST", "METHODS", "STAND_STILL", "METRICS", "HeldOutShapeFailed", "choose",
+           "held_out_shape", "leave_one_shape_out"]
 
 COST = ("full", "flat", "flat_roughness")
 """The imitators that infer a cost β; behavior cloning infers a policy."""
@@ -134,13 +136,50 @@ def held_out_shape(data, index, options):
     return row, arrays
 
 
-def leave_one_shape_out(data, options, shapes=None, progress=None):
-    """``held_out_shape`` for every shape (or the indices ``shapes``), in-process, in order."""
+class HeldOutShapeFailed(RuntimeError):
+    """``held_out_shape`` raised for one shape: the message names it, in one line."""
+
+
+def _one_line(shape, exc):
+    return HeldOutShapeFailed(f"leave one shape out: held-out shape {shape} failed: "
+                              f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+
+
+def _held_out_task(index, data, options):
+    """``held_out_shape`` as a worker runs it: on one BLAS thread, whatever its environment."""
+    with one_blas_thread():
+        return held_out_shape(data, index, options)
+
+
+def leave_one_shape_out(data, options, shapes=None, progress=None, client=None):
+    """``held_out_shape`` for every shape (or the indices ``shapes``): (rows, arrays), in order.
+
+    In-process, or with a dask ``client`` on its workers (``data`` and ``options`` sent to
+    each worker once); the same bytes either way. A shape that raises stops the loop with
+    ``HeldOutShapeFailed`` naming it.
+    """
     say = progress or (lambda message: None)
-    rows, arrays = [], {}
-    for index in (range(len(data)) if shapes is None else shapes):
-        row, shape_arrays = held_out_shape(data, index, options)
-        rows.append(row)
-        arrays[data.names[index]] = shape_arrays
-        say(f"held out {data.names[index]}: K = {row['k']}")
+    indices = list(range(len(data)) if shapes is None else shapes)
+    outside = [i for i in indices if not 0 <= i < len(data)]
+    if outside:
+        raise ValueError(f"shapes: expected indices of held-out shapes in [0, {len(data)}), "
+                         f"got {outside}")
+    if client is None:
+        results = []
+        for index in indices:
+            try:
+                results.append(held_out_shape(data, index, options))
+            except Exception as exc:
+                raise _one_line(data.names[index], exc) from exc
+            say(f"held out {data.names[index]}: K = {results[-1][0]['k']}")
+    else:
+        try:
+            results = run_tasks(client, _held_out_task, indices,
+                                [data.names[i] for i in indices], shared=(data, options),
+                                progress=lambda name, result: say(
+                                    f"held out {name}: K = {result[0]['k']}"))
+        except TaskFailed as exc:
+            raise _one_line(exc.name, exc.error) from exc
+    rows = [row for row, _ in results]
+    arrays = {data.names[i]: shape_arrays for i, (_, shape_arrays) in zip(indices, results)}
     return rows, arrays
