@@ -71,6 +71,24 @@ def test_the_same_seed_gives_the_same_results_json(quick_lasa, tmp_path):
         (out / "results.json").read_bytes()
 
 
+@pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
+def test_the_report_tables_which_primitive_each_shape_uses(quick_lasa):
+    out, _ = quick_lasa
+    usage = json.loads((out / "results.json").read_text())["shared_dictionary"]["usage"]
+    k = len(usage["Angle"])
+    lines = (out / "report.md").read_text().splitlines()
+    head = lines.index("| shape | " + " | ".join(f"primitive {j + 1}" for j in range(k)) + " |")
+    rows = [line.strip("| ").split(" | ") for line in lines[head + 2: head + 2 + len(usage)]]
+    assert [row[0] for row in rows] == list(QUICK_SHAPES)
+    html = (out / "report.html").read_text()
+    for row in rows:
+        shares = [f"{v:.2f}" for v in usage[row[0]]]
+        top = max(shares, key=float)
+        assert row[1:] == [f"**{v}**" if v == top else v for v in shares]
+        assert "".join(f"<td><strong>{v}</strong></td>" if v == top else f"<td>{v}</td>"
+                       for v in shares) in html
+
+
 def test_without_the_data_package_one_line_says_how_to_install_it(monkeypatch, tmp_path,
                                                                   capsys):
     real = importlib.util.find_spec

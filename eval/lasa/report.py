@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..report.document import html_of, markdown_of
+from ..report.document import Bold, html_of, markdown_of
 from .figures import FIGURES, LABELS
 from .loso import METHODS, METRICS
 
@@ -76,6 +76,27 @@ def _loso(section):
     return blocks
 
 
+def _usage(shared):
+    """The shared primitives' table: per shape (row) each primitive's share (column), the
+    row's largest share bold (each one tied with it at the printed precision)."""
+    usage = shared["usage"]
+    k = len(next(iter(usage.values())))
+    rows = []
+    for name, shares in usage.items():
+        cells = [f"{share:.2f}" for share in shares]
+        top = max(cells, key=float)
+        rows.append([name, *(Bold(c) if c == top else c for c in cells)])
+    most = [sum(isinstance(row[1 + j], Bold) for row in rows) for j in range(k)]
+    ties = sum(sum(isinstance(c, Bold) for c in row[1:]) > 1 for row in rows)
+    return [("h3", f"Which shared primitive each shape uses (K = {shared['k']}, fitted on "
+                   f"all {len(usage)} shapes)"),
+            ("p", "Each primitive's share of Σ_k |ā_k|·‖d_k‖, ā the mean coefficients of the "
+                  "shape's 7 demonstrations; each shape's largest in bold. Most used: "
+                  + ", ".join(f"primitive {j + 1} by {n} shapes" for j, n in enumerate(most))
+                  + (f" ({ties} tied at two decimals, bold twice)." if ties else ".")),
+            ("table", ["shape", *(f"primitive {j + 1}" for j in range(k))], rows)]
+
+
 def report_blocks(results, figures=(), videos=()):
     """The report as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", head, rows), ("figure",
     caption, path), ("video", caption, mp4, poster png)."""
@@ -90,6 +111,7 @@ def report_blocks(results, figures=(), videos=()):
     shared = results["shared_dictionary"]
     blocks.append(("p", f"Shared primitives on all shapes: K = {shared['k']}, full learner "
                         f"{shared['hyperparameters']['full']}."))
+    blocks += _usage(shared)
     blocks += [("figure", FIGURES[name], name) for name in figures]
     blocks += [("video", f"{stem}: the human (black) and the imitators from a start they "
                          f"never saw", f"{stem}.mp4", f"{stem}.png") for stem in videos]

@@ -11,7 +11,7 @@ import math
 from ..beyond import SECTIONS, summary_lines
 from ..paper import METHODS, PAIRS, PAPER, STAND_STILL
 
-__all__ = ["report_blocks", "render_markdown", "render_html", "markdown_of", "html_of"]
+__all__ = ["Bold", "report_blocks", "render_markdown", "render_html", "markdown_of", "html_of"]
 
 _METHOD_NAMES = {"flat": "flat imitator", "flat_roughness": "flat imitator + roughness prior",
                  "from_coefficients": "dictionary from coefficients (4.1)",
@@ -39,8 +39,8 @@ _REFERENCES = ("oracle", STAND_STILL)
 """Rows shown for reference and never marked best: the demonstrator's own atoms, and stillness."""
 
 
-class _Best(str):
-    """A table cell marked as its column's best (bold in both renderings)."""
+class Bold(str):
+    """A table cell shown bold in both renderings (a column's best, a row's largest)."""
 
 
 def _fmt(value):
@@ -65,7 +65,7 @@ def _mark_best(rows, names):
         best = min(means.values(), default=None)
         for i, mean in means.items():
             if mean == best:
-                rows[i][col] = _Best(rows[i][col])
+                rows[i][col] = Bold(rows[i][col])
     return rows
 
 
@@ -205,7 +205,7 @@ def render_markdown(results, figures=(), videos=()):
 
 
 def markdown_of(blocks):
-    """Markdown of report blocks (``report_blocks``'s kinds); a ``_Best`` cell is bold."""
+    """Markdown of report blocks (``report_blocks``'s kinds); a ``Bold`` cell is bold."""
     lines = []
     for block in blocks:
         kind = block[0]
@@ -217,7 +217,7 @@ def markdown_of(blocks):
             header, rows = block[1], block[2]
             lines.append("| " + " | ".join(header) + " |")
             lines.append("| " + " | ".join("---" for _ in header) + " |")
-            lines += ["| " + " | ".join(f"**{c}**" if isinstance(c, _Best) else c for c in row)
+            lines += ["| " + " | ".join(f"**{c}**" if isinstance(c, Bold) else c for c in row)
                       + " |" for row in rows]
             lines.append("")
         elif kind == "figure":
@@ -246,7 +246,7 @@ def render_html(results, figures=(), videos=()):
 
 
 def html_of(blocks, title):
-    """One HTML page of report blocks, titled ``title``; a ``_Best`` cell is bold."""
+    """One HTML page of report blocks, titled ``title``; a ``Bold`` cell is bold."""
     e = html.escape
     body = []
     for block in blocks:
@@ -256,7 +256,7 @@ def html_of(blocks, title):
         elif kind == "table":
             head = "".join(f"<th>{e(h)}</th>" for h in block[1])
             rows = "".join("<tr>" + "".join(f"<td><strong>{e(c)}</strong></td>"
-                                            if isinstance(c, _Best) else f"<td>{e(c)}</td>"
+                                            if isinstance(c, Bold) else f"<td>{e(c)}</td>"
                                             for c in row) + "</tr>" for row in block[2])
             body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
         elif kind == "figure":
