@@ -144,12 +144,12 @@ def _scheduler_address(text):
     return text
 
 
-def _cluster_options(parser, what):
+def _cluster_options(parser, what, otherwise=""):
     """--scheduler and --workers: where the dask workers that compute ``what`` are."""
     parser.add_argument("--scheduler", type=_scheduler_address, metavar="tcp://HOST:PORT",
                         help=f"a running dask scheduler to compute {what} (default "
                              f"$DASK_SCHEDULER_ADDRESS, else a local cluster of one worker "
-                             f"process per core)")
+                             f"process per core{otherwise})")
     parser.add_argument("--workers", type=_int_in("--workers", 1, 1024), metavar="W",
                         help="workers of the local cluster (default: one per core)")
 
@@ -264,7 +264,7 @@ def build_parser(version="unknown"):
     p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                    help="random seed (default 0); the same seed gives the same results.json")
     p.add_argument("--quick", action="store_true", help="four shapes, K in {2, 3}: for tests")
-    _cluster_options(p, "the 30 held-out shapes (without dask installed: in-process)")
+    _cluster_options(p, "the held-out shapes", "; without dask installed, in-process")
     _export_command(sub)
     # One subcommand per registered section (its title is the help line), then all of them.
     for name, help_text in (*((command, SECTIONS[section].title)
