@@ -18,12 +18,15 @@ from ifc_bench.eval.output import MARKER  # noqa: E402
 
 @pytest.fixture(scope="module")
 def quick_lasa(tmp_path_factory):
-    """One ``ifc-bench lasa --quick`` run, with a video where OpenGL renders."""
+    """One ``ifc-bench lasa --quick`` run, with a video where OpenGL renders; its held-out
+    shapes on a local dask cluster of 2 workers where dask is installed."""
     from ifc_bench.envs.render import gl_status
 
     out = tmp_path_factory.mktemp("lasa") / "results-lasa"
     videos = gl_status()[0]
-    result = run("lasa", "--quick", "--out", str(out), *(() if videos else ("--no-videos",)))
+    workers = ("--workers", "2") if importlib.util.find_spec("distributed") else ()
+    result = run("lasa", "--quick", "--out", str(out), *workers,
+                 *(() if videos else ("--no-videos",)))
     assert result.returncode == 0, result.stderr
     return out, videos
 
@@ -57,10 +60,33 @@ def test_the_folder_holds_results_report_figures_and_videos(quick_lasa):
 
 @pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
 def test_the_same_seed_gives_the_same_results_json(quick_lasa, tmp_path):
+    """The command's run (its held-out shapes on 2 dask workers) and one in-process."""
     out, _ = quick_lasa
-    run_lasa(tmp_path / "again", quick=True, videos=False)
+    if importlib.util.find_spec("distributed"):
+        assert json.loads((out / "timing.json").read_text())["leave_one_shape_out_workers"] == 2
+    run_lasa(tmp_path / "again", quick=True, videos=False)     # no engine: in-process
+    assert json.loads((tmp_path / "again" / "timing.json").read_text())[
+        "leave_one_shape_out_workers"] is None
     assert (tmp_path / "again" / "results.json").read_bytes() == \
         (out / "results.json").read_bytes()
+
+
+@pytest.mark.slow  # an ifc-bench lasa --quick run: over 5 s idle
+def test_the_report_tables_which_primitive_each_shape_uses(quick_lasa):
+    out, _ = quick_lasa
+    usage = json.loads((out / "results.json").read_text())["shared_dictionary"]["usage"]
+    k = len(usage["Angle"])
+    lines = (out / "report.md").read_text().splitlines()
+    head = lines.index("| shape | " + " | ".join(f"primitive {j + 1}" for j in range(k)) + " |")
+    rows = [line.strip("| ").split(" | ") for line in lines[head + 2: head + 2 + len(usage)]]
+    assert [row[0] for row in rows] == list(QUICK_SHAPES)
+    html = (out / "report.html").read_text()
+    for row in rows:
+        shares = [f"{v:.2f}" for v in usage[row[0]]]
+        top = max(shares, key=float)
+        assert row[1:] == [f"**{v}**" if v == top else v for v in shares]
+        assert "".join(f"<td><strong>{v}</strong></td>" if v == top else f"<td>{v}</td>"
+                       for v in shares) in html
 
 
 def test_without_the_data_package_one_line_says_how_to_install_it(monkeypatch, tmp_path,
