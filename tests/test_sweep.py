@@ -249,6 +249,34 @@ def test_a_body_axis_runs_each_body_and_faces_the_figure(local_cluster, tmp_path
     assert height > width  # one row of panels per body, one panel (noise) each
 
 
+@pytest.mark.slow  # Dask clusters and runs: over 5 s idle
+def test_two_sweeps_on_one_scheduler_get_their_own_cells(tmp_path):
+    """Two grids whose cells share a key (it omits the fixed sizes) but not n_test, swept at
+    once on one shared scheduler: each folder gets its own grid's cell, not the other's."""
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None, env=ONE_THREAD)
+    grids = {n: product_grid((0,), (0.0,), (20,), (30,), (6,), n_test=n, n_new_starts=1,
+                             n_init=1) for n in (4, 3)}
+    assert grids[4].cells[0].key == grids[3].cells[0].key
+    runs = {}
+    try:
+        with distributed.Client(cluster) as client:
+            threads = [threading.Thread(target=lambda n=n: runs.update(
+                {n: run_cells(client, SweepFolder(tmp_path / f"s{n}", grids[n]))}))
+                for n in grids]
+            for thread in threads:
+                thread.start()
+            for thread in threads:
+                thread.join(timeout=600)
+    finally:
+        cluster.close()
+    for n, g in grids.items():
+        assert not runs[n].failed
+        record = json.loads(SweepFolder(tmp_path / f"s{n}", g).cell_path(g.cells[0].key)
+                            .read_text())
+        assert record["cell"]["n_test"] == n and record["config"]["n_test"] == n
+
+
 def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
     """A sweep folder written before bodies were an axis (no "body" in grid.json or in the
     cells' records) is the slider's: resumed with nothing to compute."""

@@ -134,10 +134,13 @@ def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
     say = progress or (lambda message: None)
     todo = folder.missing()
     workers = n_workers(client)
+    # keys unique to this call: a cell's key omits the grid's fixed sizes, so two sweeps on
+    # one shared scheduler could otherwise be handed each other's results
+    run_id = uuid.uuid4().hex[:8]
     start = time.perf_counter()
     ran, failed, compute_s, cpu_s = [], [], {}, {}
     for i, outcome, exc in arrivals(client, compute_cell, todo,
-                                    [f"cell-{cell.key}" for cell in todo]):
+                                    [f"cell-{cell.key}-{run_id}" for cell in todo]):
         cell = todo[i]
         if exc is not None:  # compute_cell catches a cell's own errors: this is dask's
             outcome = _lost(cell, exc)
