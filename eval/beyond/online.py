@@ -7,6 +7,8 @@ state has a fixed size; the batch learner keeps every demonstration's statistics
 
 The batch learner's training loss partly fits the noise. A second run streams all but the
 last ``held_out`` demonstrations and scores every dictionary on those it never saw.
+Demonstrations with no usable transition (held at the box's wall throughout) are left out of
+both, and counted (``n_unusable``).
 """
 
 from __future__ import annotations
@@ -68,6 +70,11 @@ def _stream(stats, features, k, ridge, seed, batch_size, n_init, curves=True):
 def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
     """One noise draw: the curves over the whole stream, and the held-out scores."""
     stats = train_stats(dataset, noise, NOISE_STREAM + index, config.seed, response_of(dataset))
+    # a demonstration held at the box's wall throughout has no transition to learn from, and
+    # partial_fit refuses it: streamed without them (their count goes into the section)
+    usable = np.flatnonzero(stats.n_samples > 0)
+    n_unusable = len(stats) - len(usable)
+    stats = stats[usable]
     if not 0 < held_out < len(stats):
         raise ValueError(f"held_out: expected 0 < held_out < {len(stats)} demonstrations, "
                          f"got {held_out}")
@@ -83,7 +90,8 @@ def _draw(dataset, config, noise, index, batch_size, n_init, held_out):
     for solver, model in online_part.items():
         held[f"{solver}_loss"] = _loss(unseen, model.components_, ridge)
         held[f"{solver}_ratio"] = held[f"{solver}_loss"] / batch_unseen
-    return {"noise_stream": NOISE_STREAM + index, "rows": rows, "held_out": held}, online
+    return {"noise_stream": NOISE_STREAM + index, "n_unusable": n_unusable, "rows": rows,
+            "held_out": held}, online
 
 
 def run_online(dataset, config, batch_size=20, noise=0.0005, n_init=2, held_out=40, n_draws=5):
@@ -112,7 +120,8 @@ def run_online(dataset, config, batch_size=20, noise=0.0005, n_init=2, held_out=
     return {"noise": noise, "batch_size": batch_size, "n_init": n_init, "n_draws": n_draws,
             "default_solver": OnlineDictionaryLearner(dataset.make_features()).solver,
             "solvers": solvers, "target_ratio": TARGET_RATIO, "draws": draws,
-            "held_out": {"n_stream": n - held_out, "n_held_out": held_out}}
+            "held_out": {"n_stream": n - held_out, "n_held_out": held_out},
+            "n_unusable": draws[0]["n_unusable"]}
 
 
 def plot_online(section, path):
@@ -179,4 +188,6 @@ def summary(section):
             + f". On the last {held['n_held_out']} demonstrations, held out after "
             f"streaming the first {held['n_stream']}: " + ", ".join(
                 f"{name} {v['held_out_ratio_mean']:.3f}×" for name, v in solvers)
-            + ".")
+            + "." + (f" {s['n_unusable']} demonstrations held at the box's wall throughout, "
+                     f"with no transition to learn from, were left out."
+                     if s.get("n_unusable") else ""))
