@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ifc_bench.ifc import RBFFeatures
 
+from ..blas import one_blas_thread
 from ..files import atomic_write, finite_json, write_json_atomic
 from ..output import staged_directory
 from ..sweep.engine import ClusterUnavailable, connect, dask_available, n_workers
@@ -83,11 +84,13 @@ def run_lasa(out, *, seed=0, quick=False, videos=True, force=False, progress=Non
     ``engine``: None (the held-out shapes one after another, here), or a callable returning
     a context manager that yields a dask client (``sweep.engine.connect``), opened once
     ``out`` is claimed and closed after the leave-one-shape-out loop, which runs on it;
-    results.json is the same bytes either way.
+    results.json is the same bytes either way, and whatever the caller's BLAS threads: the
+    run pins them to one, as the command does, and its workers run on one.
     """
     say = progress or (lambda message: None)
     options = Options(seed=seed, ks=(2, 3) if quick else Options.ks)
-    with staged_directory(Path(out), force=force) as stage, contextlib.ExitStack() as cluster:
+    with (one_blas_thread(), staged_directory(Path(out), force=force) as stage,
+          contextlib.ExitStack() as cluster):
         clock = _Clock()
         # connected first: a scheduler that does not answer costs no work
         client = cluster.enter_context(engine()) if engine else None

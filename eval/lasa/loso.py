@@ -155,7 +155,7 @@ def leave_one_shape_out(data, options, shapes=None, progress=None, client=None):
     """``held_out_shape`` for every shape (or the indices ``shapes``): (rows, arrays), in order.
 
     In-process, or with a dask ``client`` on its workers (``data`` and ``options`` sent to
-    each worker once); the same bytes either way. A shape that raises stops the loop with
+    each worker once); the same bytes either way, each shape on one BLAS thread. A shape that raises stops the loop with
     ``HeldOutShapeFailed`` naming it.
     """
     say = progress or (lambda message: None)
@@ -168,7 +168,7 @@ def leave_one_shape_out(data, options, shapes=None, progress=None, client=None):
         results = []
         for index in indices:
             try:
-                results.append(held_out_shape(data, index, options))
+                results.append(_held_out_task(index, data, options))
             except Exception as exc:
                 raise _one_line(data.names[index], exc) from exc
             say(f"held out {data.names[index]}: K = {results[-1][0]['k']}")
