@@ -29,6 +29,18 @@ def run(*args, timeout=600, env=None):
                           env=full_env)
 
 
+def main_without(modules, argv, env=None, cwd=None, timeout=300):
+    """``ifc_bench.eval.cli.main(argv)`` in a fresh interpreter where importing any of
+    ``modules`` fails as if it were not installed (``env``: variables added): a
+    CompletedProcess."""
+    block = "".join(f"sys.modules[{name!r}] = None; " for name in modules)
+    code = (f"import sys; {block}\nfrom ifc_bench.eval.cli import main\n"
+            f"sys.exit(main({list(argv)!r}))\n")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout,
+                          env=None if env is None else {**os.environ, **env})
+
+
 @pytest.fixture(scope="session")
 def quick_results(tmp_path_factory):
     """One ``ifc-bench reproduce --quick`` run (with videos), shared by the file checks."""

@@ -10,6 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from conftest import main_without
 
 from ifc_bench.eval import cli, pipeline
 from ifc_bench.eval.body import Body, body_features
@@ -245,17 +246,10 @@ def test_a_corrupt_minari_dataset_is_refused_at_load(demos, root, tamper, needle
                       "--out", str(root.parent / "m.npz")], capsys, needle)
 
 
-_BLOCK = "import sys; sys.modules['minari'] = None\n"
-"""Run first in a subprocess: ``import minari`` then fails as if it were not installed."""
-
-
 def test_without_minari_export_says_how_to_install_it(demos, tmp_path):
-    code = _BLOCK + ("from ifc_bench.eval.cli import main\n"
-                     f"sys.exit(main(['export', '--minari', 'x-v0', '--dataset', "
-                     f"{str(demos[1])!r}]))\n")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            cwd=tmp_path, timeout=300,
-                            env={**os.environ, "MINARI_DATASETS_PATH": str(tmp_path / "m")})
+    result = main_without(("minari",), ["export", "--minari", "x-v0", "--dataset",
+                                        str(demos[1])],
+                          env={"MINARI_DATASETS_PATH": str(tmp_path / "m")}, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     assert result.stderr.strip().splitlines() == [
         f"ifc-bench: error: the Minari format needs the minari package, which is not "

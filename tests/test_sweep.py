@@ -24,7 +24,7 @@ from ifc_bench.eval.sweep import Cell, Grid, SweepFolder, compute_cell, product_
 from ifc_bench.eval.sweep.engine import ONE_THREAD, run_cells  # noqa: E402
 from ifc_bench.eval.sweep.run import run_sweep  # noqa: E402
 
-from conftest import EXE  # noqa: E402
+from conftest import EXE, main_without  # noqa: E402
 
 TINY = {"n_test": 4, "n_new_starts": 1, "n_init": 1}
 OPTIONS = ["--n-train", "20", "--n-steps", "30", "--n-test", "4", "--seeds", "0-1",
@@ -337,11 +337,7 @@ def test_another_grid_is_refused(tmp_path):
 
 
 def test_sweep_without_dask_says_how_to_install_it(tmp_path):
-    code = ("import sys; sys.modules['distributed'] = None; sys.modules['dask'] = None\n"
-            "from ifc_bench.eval.cli import main\n"
-            f"sys.exit(main(['sweep', '--out', {str(tmp_path / 's')!r}]))")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            timeout=300)
+    result = main_without(("distributed", "dask"), ["sweep", "--out", str(tmp_path / "s")])
     assert result.returncode == 2
     assert result.stderr == ("ifc-bench: error: sweep: needs dask.distributed, which is not "
                              "installed; install it with pip install 'ifc-bench[cluster]'\n")
