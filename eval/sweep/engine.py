@@ -99,17 +99,19 @@ def n_workers(client) -> int:
     return len(client.scheduler_info(n_workers=-1)["workers"])
 
 
-def arrivals(client, fn, tasks, keys, shared=()):
-    """Submit ``fn(task, *shared)`` for each task under its key; yield (index, result, None)
-    or (index, None, exception) per task as each finishes, in arrival order.
+def arrivals(client, fn, tasks, names, shared=()):
+    """Submit ``fn(task, *shared)`` for each task, keyed by its name; yield (index, result,
+    None) or (index, None, exception) per task as each finishes, in arrival order.
 
     ``shared``: arguments every task gets (dask futures from ``client.scatter`` among them).
     Each future is released once yielded; closing the generator early cancels the rest.
     """
     from distributed import as_completed
-    # pure=False: a result is never taken from another client's cache
-    futures = [client.submit(fn, task, *shared, key=key, pure=False, retries=0)
-               for task, key in zip(tasks, keys, strict=True)]
+    # keys unique to this call: on a scheduler shared with other clients an equal key would
+    # hand over another call's result (a cell's name omits its grid's fixed sizes)
+    run = uuid.uuid4().hex[:8]
+    futures = [client.submit(fn, task, *shared, key=f"{name}-{run}", pure=False, retries=0)
+               for task, name in zip(tasks, names, strict=True)]
     index = {future.key: i for i, future in enumerate(futures)}
     try:
         for future in as_completed(futures):
@@ -134,13 +136,10 @@ def run_cells(client, folder: SweepFolder, progress=None) -> SweepRun:
     say = progress or (lambda message: None)
     todo = folder.missing()
     workers = n_workers(client)
-    # keys unique to this call: a cell's key omits the grid's fixed sizes, so two sweeps on
-    # one shared scheduler could otherwise be handed each other's results
-    run_id = uuid.uuid4().hex[:8]
     start = time.perf_counter()
     ran, failed, compute_s, cpu_s = [], [], {}, {}
     for i, outcome, exc in arrivals(client, compute_cell, todo,
-                                    [f"cell-{cell.key}-{run_id}" for cell in todo]):
+                                    [f"cell-{cell.key}" for cell in todo]):
         cell = todo[i]
         if exc is not None:  # compute_cell catches a cell's own errors: this is dask's
             outcome = _lost(cell, exc)
@@ -175,9 +174,8 @@ def run_tasks(client, fn, tasks, names, shared=(), progress=None) -> list:
         raise ValueError(f"names: expected one unique name per task ({len(tasks)}), got "
                          f"{len(names)} names, {len(set(names))} distinct")
     shared = client.scatter(list(shared), broadcast=True, hash=False) if shared else []
-    run = uuid.uuid4().hex[:8]     # keys unique to this call, on a scheduler shared by others
     results = [None] * len(tasks)
-    stream = arrivals(client, fn, tasks, [f"{name}-{run}" for name in names], shared)
+    stream = arrivals(client, fn, tasks, names, shared)
     with contextlib.closing(stream):
         for i, result, exc in stream:
             if exc is not None:
