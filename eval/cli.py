@@ -35,7 +35,7 @@ from .paper import evaluate_messages, fit_messages, load_report_results
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .sweep import product_grid
-from .sweep.engine import ClusterUnavailable, dask_available
+from .sweep.engine import ClusterUnavailable, dask_available, needs_dask
 from .sweep.grid import DEFAULT_BODY
 from .sweep.presets import PRESETS
 from .sweep.run import run_sweep
@@ -163,8 +163,7 @@ def _sweep_grid(args):
 def _sweep(args):
     """``ifc-bench sweep``: the grid's missing cells on Dask, then sweep.json and the report."""
     if not dask_available():
-        raise UsageError("sweep: needs dask.distributed, which is not installed; install it "
-                         "with pip install 'ifc-bench[cluster]'")
+        raise UsageError(needs_dask("sweep"))
     grid = _sweep_grid(args)
     progress = Progress(1, eta=True)
 

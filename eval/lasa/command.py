@@ -20,7 +20,8 @@ from ifc_bench.ifc import RBFFeatures
 from ..blas import one_blas_thread
 from ..files import atomic_write, finite_json, write_json_atomic
 from ..output import staged_directory
-from ..sweep.engine import ClusterUnavailable, connect, dask_available, n_workers
+from ..sweep.engine import (INSTALL, ClusterUnavailable, connect, dask_available, n_workers,
+                            needs_dask)
 from .data import PIN, load_lasa
 from .figures import make_figures
 from .loso import leave_one_shape_out
@@ -43,8 +44,7 @@ SOURCE = (f"LASA Handwriting Dataset, Khansari-Zadeh & Billard (2011), public do
 
 
 NO_DASK = ("lasa: dask.distributed is not installed, so the held-out shapes run one after "
-           "another in this process; pip install 'ifc-bench[cluster]' runs them on a worker "
-           "per core")
+           f"another in this process; {INSTALL} runs them on a worker per core")
 """The note said when ``lasa_engine`` is None."""
 
 
@@ -56,8 +56,7 @@ def lasa_engine(scheduler=None, workers=None):
         return functools.partial(connect, scheduler, workers)
     given = [o for o, v in (("--scheduler", scheduler), ("--workers", workers)) if v]
     if given:
-        raise ClusterUnavailable(f"{given[0]}: needs dask.distributed, which is not "
-                                 f"installed; install it with pip install 'ifc-bench[cluster]'")
+        raise ClusterUnavailable(needs_dask(given[0]))
     return None
 
 

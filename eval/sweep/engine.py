@@ -17,8 +17,9 @@ import uuid
 from .cell import compute_cell
 from .store import SweepFolder
 
-__all__ = ["ONE_THREAD", "SweepRun", "ClusterUnavailable", "TaskFailed", "dask_available", "local_cluster", "connect",
-           "n_workers", "arrivals", "run_cells", "run_tasks"]
+__all__ = ["ONE_THREAD", "INSTALL", "SweepRun", "ClusterUnavailable", "TaskFailed",
+           "needs_dask", "dask_available", "local_cluster", "connect", "n_workers", "arrivals",
+           "run_cells", "run_tasks"]
 
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """The environment of every worker process the engine starts: BLAS pinned to one thread."""
@@ -45,6 +46,16 @@ class SweepRun:
 class ClusterUnavailable(RuntimeError):
     """The dask cluster asked for cannot be had (no scheduler answers at the address, or no
     dask to reach it with): one line naming the option."""
+
+
+INSTALL = "pip install 'ifc-bench[cluster]'"
+"""How to install dask.distributed for the engine: the ``[cluster]`` extra."""
+
+
+def needs_dask(origin) -> str:
+    """The one line of a command or option (``origin``) that cannot run without dask."""
+    return (f"{origin}: needs dask.distributed, which is not installed; install it with "
+            f"{INSTALL}")
 
 
 def dask_available() -> bool:
