@@ -67,7 +67,7 @@ def run_robustness(grid: Grid, record, progress=None):
     grid's cells (``sweep.run_cell``) run here, one after another, no Dask needed; a cell on
     several curves runs once.
 
-    ``record(config)`` makes a DemoDataset.
+    ``record(config, body)`` makes a DemoDataset (``sweep.run_cell``'s ``record_like``).
     """
     say = progress or (lambda message: None)
     records = {}
