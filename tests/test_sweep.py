@@ -149,6 +149,24 @@ def test_a_scheduler_and_workers_started_as_processes(process_cluster, serial_cl
     assert json.loads((out / "sweep.json").read_text())["n_completed"] == 4
 
 
+@pytest.mark.slow  # measured over 5 s (README, Tests): dask's connect timeout is 20 s
+def test_a_scheduler_that_does_not_answer_leaves_no_folder(tmp_path):
+    import socket
+    with socket.socket() as free:                 # a port nothing listens on
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    out = tmp_path / "s"
+    result = subprocess.run([str(EXE), "sweep", "--quick", *OPTIONS, "--out", str(out),
+                             "--scheduler", f"tcp://127.0.0.1:{port}"],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[-1].startswith(
+        f"ifc-bench: error: --scheduler: expected a dask scheduler answering at "
+        f"tcp://127.0.0.1:{port}, got: ")
+    assert "Traceback" not in result.stderr
+    assert not out.exists()                       # no empty sweep folder to resume
+
+
 @pytest.mark.slow  # Dask clusters and runs: over 5 s idle
 def test_a_killed_worker_cells_rerun_elsewhere(local_cluster, serial, tmp_path):
     folder = SweepFolder(tmp_path / "s", grid())

@@ -21,13 +21,15 @@ __all__ = ["SweepFolder"]
 
 class SweepFolder:
     """The folder ``path`` of ``grid``'s sweep, created or resumed (``OutputError`` if it is
-    another grid's, or not ifc-bench's)."""
+    another grid's, or not ifc-bench's). With ``create=False`` a new folder is only checked,
+    and ``create()`` makes it: ``run_sweep`` does so once its cluster answers."""
 
-    def __init__(self, path, grid: Grid):
+    def __init__(self, path, grid: Grid, create=True):
         self.path, self.grid = Path(path), grid
         check_writable(self.path, folder=True)
         grid_file = self.path / "grid.json"
-        if self.path.is_dir() and any(self.path.iterdir()):
+        self.resumed = self.path.is_dir() and any(self.path.iterdir())
+        if self.resumed:
             if not (self.path / MARKER).is_file():
                 raise OutputError(f"--out: {self.path} holds files ifc-bench did not make; "
                                   f"expected a missing path, an empty folder or a sweep folder")
@@ -40,9 +42,14 @@ class SweepFolder:
                     f"--out: {self.path} holds another grid's sweep ({len(stored['cells'])} "
                     f"cells, preset {stored['preset']}), not these {len(grid.cells)} cells; "
                     f"expected the same options to resume it, or a new --out")
-        else:
+        if create:
+            self.create()
+
+    def create(self):
+        """Make a new folder (marker, grid.json) and its cells/; a resumed one has them."""
+        if not self.resumed:
             claim(self.path)
-            write_json_atomic(grid_file, grid.as_dict())
+            write_json_atomic(self.path / "grid.json", self.grid.as_dict())
         (self.path / "cells").mkdir(exist_ok=True)
 
     def clean(self):
