@@ -89,19 +89,30 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
 
 
 @pytest.mark.slow  # measured over 5 s (README, Tests)
-def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set():
-    """Issue 10: permuting the training demonstrations moves no headline mean by over 5%
-    (noise-free, so that the permutation does not also re-pair the noise draws)."""
+@pytest.mark.parametrize("noise", [0.0, 0.0005])
+def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set(noise, monkeypatch):
+    """Issue 10: permuting the training demonstrations moves no headline mean by over 5%.
+    Under noise each demonstration keeps its own noise draw, permuted with it: the noise is
+    drawn in dataset order, and a new order would otherwise pair it with other trajectories."""
     from ifc_bench.eval.body import Body
-    from ifc_bench.eval.paper import evaluate
+    from ifc_bench.eval.paper import evaluate, fitting
     from ifc_bench.eval.pipeline import record
     config = dataclasses.replace(Config(), n_train=40, n_test=12, n_steps=60, n_new_starts=2,
-                                 n_init=1, noise_levels=(0.0,))
+                                 n_init=1, noise_levels=(noise,))
     dataset = record(config)
     order = np.random.default_rng(7).permutation(len(dataset))
     permuted = dataclasses.replace(dataset, **{
         name: getattr(dataset, name)[order]
         for name in ("positions", "commands", "limit", "clipped", "coefficients")})
+    observed = fitting.observed_train
+
+    def observed_with_own_noise(train, *args):
+        return observed(dataset, *args)[order] if train is permuted else observed(train, *args)
+
+    monkeypatch.setattr(fitting, "observed_train", observed_with_own_noise)
+    if noise:
+        np.testing.assert_array_equal(observed_with_own_noise(permuted, noise, 0, 0),
+                                      observed(dataset, noise, 0, 0)[order])
     body = Body.for_dataset(dataset, config.n_steps)
     means = []
     for data in (dataset, permuted):
