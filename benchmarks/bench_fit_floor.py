@@ -17,6 +17,12 @@ Target: the default reaches the floor on every seed, at both sizes. A fit reache
 its relative loss L/‖Y‖² (eq. 5) is within 1% of the lowest found by any of the three on that
 dataset. The relative ridge on the coefficients makes the fitted objective (L + ridge·‖A‖²)
 differ from L; both are reported, and "reached_objective_floor" applies the same 1% to it.
+
+Noise-free the model is exact, so the loss's floor is round-off: the loss comes from the
+sufficient statistics, yy − 2hᵀβ + βᵀGβ, and cancels there. As a yardstick each dataset also
+gets the loss of the demonstrator's own dictionary (unit atoms, as the learner's; coefficients
+from the same A-step and ridge), an exact minimizer in exact arithmetic: a fit's
+``loss_over_demonstrator`` near 1 is at that floor, whatever the 1% rule says.
 """
 
 from __future__ import annotations
@@ -30,7 +36,9 @@ import time
 import numpy as np
 
 from ifc_bench.ifc import DictionaryLearner
+from ifc_bench.ifc.steps import a_step, unit_atoms
 
+from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.config import QUICK, Config
 from ifc_bench.eval.observation import response_of, train_stats
 from ifc_bench.eval.pipeline import record
@@ -58,13 +66,17 @@ def one_dataset(size, seed):
             "old": _fit(train, config, stats, overparam=0),
             "reference": _fit(train, config, stats, n_init=REFERENCE_STARTS,
                               random_state=config.seed + 1000)}
+    _, truth = a_step(stats, unit_atoms(train.dictionary),
+                      ridge=stats.relative_ridge(config.coef_ridge))
+    truth = truth / float(stats.yy.sum())
     best_loss = min(f["relative_loss"] for f in fits.values())
     best_objective = min(f["relative_objective"] for f in fits.values())
     for f in fits.values():
         f["reached_floor"] = f["relative_loss"] <= 1.01 * best_loss
         f["reached_objective_floor"] = f["relative_objective"] <= 1.01 * best_objective
+        f["loss_over_demonstrator"] = f["relative_loss"] / truth
     return {"size": size, "seed": seed, "n_train": config.n_train, "n_steps": config.n_steps,
-            "best_relative_loss": best_loss, **fits}
+            "best_relative_loss": best_loss, "demonstrator_relative_loss": truth, **fits}
 
 
 def main(argv=None):
@@ -75,11 +87,13 @@ def main(argv=None):
     rows = []
     for size in ("quick", "default"):
         for seed in range(args.seeds):
-            row = one_dataset(size, seed)
+            with one_blas_thread():         # as every ifc-bench command fits
+                row = one_dataset(size, seed)
             rows.append(row)
             print(f"{size:7} seed {seed:2}: " + ", ".join(
                 f"{name} {row[name]['relative_loss']:.3e} (objective "
-                f"{row[name]['relative_objective']:.3e}, {row[name]['seconds']:.2f} s"
+                f"{row[name]['relative_objective']:.3e}, {row[name]['seconds']:.2f} s, "
+                f"{row[name]['loss_over_demonstrator']:.3g}× the demonstrator's"
                 f"{', floor' if row[name]['reached_floor'] else ''})"
                 for name in ("default", "old", "reference")), flush=True)
     summary = {}
@@ -89,6 +103,10 @@ def main(argv=None):
             "reached_floor": sum(r[name]["reached_floor"] for r in sized),
             "reached_objective_floor": sum(r[name]["reached_objective_floor"] for r in sized),
             "of": len(sized),
+            "at_demonstrator_loss": sum(r[name]["loss_over_demonstrator"] <= 1.01
+                                        for r in sized),
+            "worst_loss_over_demonstrator": max(r[name]["loss_over_demonstrator"]
+                                                for r in sized),
             "median_s": float(np.median([r[name]["seconds"] for r in sized])),
             "worst_loss_over_best": max(r[name]["relative_loss"] / r["best_relative_loss"]
                                         for r in sized)}
@@ -102,7 +120,9 @@ def main(argv=None):
     for size, by_name in summary.items():
         for name, s in by_name.items():
             print(f"{size:7} {name:7}: floor {s['reached_floor']}/{s['of']}, objective floor "
-                  f"{s['reached_objective_floor']}/{s['of']}, median {s['median_s']:.2f} s, "
+                  f"{s['reached_objective_floor']}/{s['of']}, at the demonstrator's loss "
+                  f"{s['at_demonstrator_loss']}/{s['of']} (worst "
+                  f"{s['worst_loss_over_demonstrator']:.3g}×), median {s['median_s']:.2f} s, "
                   f"worst loss/best {s['worst_loss_over_best']:.3g}")
     return 0
 
