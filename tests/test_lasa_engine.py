@@ -40,7 +40,8 @@ def data():
 
 def _cluster(n_workers):
     return distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                    host="127.0.0.1", dashboard_address=None, env=ONE_THREAD)
+                                    host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                    env=ONE_THREAD)
 
 
 @pytest.fixture(scope="module")

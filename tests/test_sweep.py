@@ -79,7 +79,8 @@ def serial_cli(tmp_path_factory):
 @pytest.fixture
 def local_cluster():
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None, env=ONE_THREAD)
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                       env=ONE_THREAD)
     try:
         yield cluster
     finally:
@@ -272,7 +273,8 @@ def test_two_sweeps_on_one_scheduler_get_their_own_cells(tmp_path):
     """Two grids whose cells share a key (it omits the fixed sizes) but not n_test, swept at
     once on one shared scheduler: each folder gets its own grid's cell, not the other's."""
     cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None, env=ONE_THREAD)
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                       env=ONE_THREAD)
     grids = {n: product_grid((0,), (0.0,), (20,), (30,), (6,), n_test=n, n_new_starts=1,
                              n_init=1) for n in (4, 3)}
     assert grids[4].cells[0].key == grids[3].cells[0].key
