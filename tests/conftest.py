@@ -29,6 +29,21 @@ def run(*args, timeout=600, env=None):
                           env=full_env)
 
 
+def assert_silent_scheduler_refused(*args):
+    """Run ``ifc-bench *args --scheduler`` at a 127.0.0.1 port nothing listens on, and check
+    the refusal: exit code 2, one last line naming --scheduler and the address, no traceback."""
+    import socket
+    with socket.socket() as free:
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    result = run(*args, "--scheduler", f"tcp://127.0.0.1:{port}", timeout=300)
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[-1].startswith(
+        f"ifc-bench: error: --scheduler: expected a dask scheduler answering at "
+        f"tcp://127.0.0.1:{port}, got: ")
+    assert "Traceback" not in result.stderr
+
+
 def main_without(modules, argv, env=None, cwd=None, timeout=300):
     """``ifc_bench.eval.cli.main(argv)`` in a fresh interpreter where importing any of
     ``modules`` fails as if it were not installed (``env``: variables added): a

@@ -24,7 +24,7 @@ from ifc_bench.eval.sweep import Cell, Grid, SweepFolder, compute_cell, product_
 from ifc_bench.eval.sweep.engine import ONE_THREAD, run_cells  # noqa: E402
 from ifc_bench.eval.sweep.run import run_sweep  # noqa: E402
 
-from conftest import EXE, main_without  # noqa: E402
+from conftest import EXE, assert_silent_scheduler_refused, main_without  # noqa: E402
 
 TINY = {"n_test": 4, "n_new_starts": 1, "n_init": 1}
 OPTIONS = ["--n-train", "20", "--n-steps", "30", "--n-test", "4", "--seeds", "0-1",
@@ -152,19 +152,8 @@ def test_a_scheduler_and_workers_started_as_processes(process_cluster, serial_cl
 
 @pytest.mark.slow  # measured over 5 s (README, Tests): dask's connect timeout is 20 s
 def test_a_scheduler_that_does_not_answer_leaves_no_folder(tmp_path):
-    import socket
-    with socket.socket() as free:                 # a port nothing listens on
-        free.bind(("127.0.0.1", 0))
-        port = free.getsockname()[1]
     out = tmp_path / "s"
-    result = subprocess.run([str(EXE), "sweep", "--quick", *OPTIONS, "--out", str(out),
-                             "--scheduler", f"tcp://127.0.0.1:{port}"],
-                            capture_output=True, text=True, timeout=300)
-    assert result.returncode == 2
-    assert result.stderr.splitlines()[-1].startswith(
-        f"ifc-bench: error: --scheduler: expected a dask scheduler answering at "
-        f"tcp://127.0.0.1:{port}, got: ")
-    assert "Traceback" not in result.stderr
+    assert_silent_scheduler_refused("sweep", "--quick", *OPTIONS, "--out", str(out))
     assert not out.exists()                       # no empty sweep folder to resume
 
 
