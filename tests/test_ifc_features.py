@@ -102,12 +102,17 @@ def test_regression_data_is_equation_2():
     assert np.allclose(phi[2 * t:2 * t + 2], -0.5 * features.jacobian(traj.positions[t]).T)
 
 
-def test_sufficient_statistics_match_the_stacked_regression():
-    features = RBFFeatures()
-    rng = np.random.default_rng(3)
+def _gapped_pair(seed):
+    """Two trajectories: 30 steps with masked transitions 3, 4 and 20, and 12 steps."""
+    rng = np.random.default_rng(seed)
     mask = np.zeros(30, bool)
     mask[[3, 4, 20]] = True
-    trajs = [_trajectory(rng, mask=mask), _trajectory(rng, n=12)]
+    return [_trajectory(rng, mask=mask), _trajectory(rng, n=12)]
+
+
+def test_sufficient_statistics_match_the_stacked_regression():
+    features = RBFFeatures()
+    trajs = _gapped_pair(3)
     stats = demo_stats(trajs, features, lam=0.7)
     for i, traj in enumerate(trajs):
         y, phi = regression_data(traj, features, lam=0.7)
@@ -187,10 +192,7 @@ def _differenced_noise_covariance(keep, ratio):
 def test_position_noise_statistics_are_generalized_least_squares():
     # Mask gaps break the lag-1 chain; a response tap drops the transition after each gap.
     features = RBFFeatures()
-    rng = np.random.default_rng(7)
-    mask = np.zeros(30, bool)
-    mask[[3, 4, 20]] = True
-    trajs = [_trajectory(rng, mask=mask), _trajectory(rng, n=12)]
+    trajs = _gapped_pair(7)
     taps = (0.8, 0.2)
     stats = demo_stats(trajs, features, lam=0.7, response=taps, position_noise=3.0)
     for i, traj in enumerate(trajs):
