@@ -24,6 +24,10 @@ lowers the objective by less than ``tol`` times itself.
   SVD that steps down ignores their constraints), or with the ``"exact"`` and ``"gradient"``
   D-steps (each fit would crawl to ``max_iter``): those run at K atoms only, as do
   ``overparam=0`` and data too small for K + 1 atoms (``extra_atoms``).
+- Escapes (``escapes``, default p = 1 then 4; ``continuation.escape``). Where the continuation
+  runs, the kept run then tries to leave its minimum at K: it adds the p directions in which
+  the loss's gradients still point outside the span, fits K + p atoms and continues down to
+  K, and keeps that fit if its objective is lower.
 - Coefficient penalties. ``ridge``·‖a_i‖² and ``l1``·‖a_i‖₁ apply in every A-step and in
   ``transform``; ``positive`` makes the A-steps non-negative (with ``l1``, the non-negative
   sparse learner). The atoms are kept at unit norm, so the L1 penalty is not undone by scaling.
@@ -38,7 +42,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .continuation import check_overparam, continuation, extra_atoms, stage_demos
+from .continuation import (ESCAPES, check_escapes, check_overparam, continuation, escape,
+                           extra_atoms, stage_demos)
 from .estimator import DictionaryEstimator
 from .features import RBFFeatures
 from .flat import flat_subspace
@@ -192,6 +197,9 @@ class DictionaryLearner(DictionaryEstimator):
         Runs (random atoms after the first); the lowest final objective is kept.
     overparam : int, default 4
         p, the extra atoms the continuation starts with (K + p → K); 0 fits K atoms only.
+    escapes : sequence of int, default (1, 4)
+        The extra atoms of each escape tried after the continuation (``continuation.escape``),
+        each capped by what the data can carry (``extra_atoms``); () tries none.
     random_state : None, int or numpy.random.Generator, default None
 
     Attributes
@@ -205,7 +213,7 @@ class DictionaryLearner(DictionaryEstimator):
     loss_ : float
         L(D, A) of eq. 5, no penalty, at the end of the kept run.
     n_iter_ : int
-        Alternations of the kept run, summed over its numbers of atoms.
+        Alternations of the kept run, summed over its numbers of atoms, and of its escapes.
     roughness_penalty_ : float
         ρ, the absolute roughness weight (0 without the prior).
     """
@@ -213,7 +221,7 @@ class DictionaryLearner(DictionaryEstimator):
     def __init__(self, features: RBFFeatures, n_components=6, *, lam=1.0, init="flat",
                  d_step="projected", gradient_steps=50, ridge=0.0, positive=False, l1=0.0,
                  roughness=0.0, max_iter=500, tol=1e-6, n_init=1, overparam=4,
-                 random_state=None):
+                 escapes=ESCAPES, random_state=None):
         self.features = features
         self.n_components = n_components
         self.lam = lam
@@ -228,6 +236,7 @@ class DictionaryLearner(DictionaryEstimator):
         self.tol = tol
         self.n_init = n_init
         self.overparam = overparam
+        self.escapes = escapes
         self.random_state = random_state
 
     def fit(self, demonstrations):
@@ -239,6 +248,7 @@ class DictionaryLearner(DictionaryEstimator):
         max_iter = check_positive_int(self.max_iter, "max_iter")
         n_init = check_positive_int(self.n_init, "n_init")
         overparam = check_overparam(self.overparam)
+        escapes = check_escapes(self.escapes)
         ridge = check_nonneg(self.ridge, "ridge")
         l1 = check_nonneg(self.l1, "l1")
         roughness = check_nonneg(self.roughness, "roughness")
@@ -264,10 +274,12 @@ class DictionaryLearner(DictionaryEstimator):
         penalized = stats.with_roughness(self.features, penalty)
         rng = np.random.default_rng(self.random_state)
         positive = bool(self.positive)
-        extra, subset = 0, penalized
+        extra, subset, room = 0, penalized, 0
         if isinstance(init, str) and self.d_step == "projected" and not (positive or l1):
             subset = stage_demos(penalized)
             extra = extra_atoms(subset, k, overparam, ridge)
+            room = extra_atoms(subset, k, max(escapes, default=0), ridge) if extra else 0
+        escapes = tuple(p for p in escapes if p <= room)
         packed = PackedGram(penalized) if self.d_step in ("exact", "projected") else None
         packs = {True: (penalized, packed), False: (subset, packed)}
         if extra and subset is not penalized:
@@ -284,8 +296,11 @@ class DictionaryLearner(DictionaryEstimator):
             start = "random" if index else init
             return continuation(learn, k, extra, start, tol) if extra else learn(k, start, tol)
 
+        best = best_of(n_init, run, lambda result: result[2][-1])
+        if extra:
+            best = escape(learn, penalized, best, k, escapes, tol)
         (self.components_, self.coefficients_, self.loss_history_, self.n_iter_,
-         self.loss_) = best_of(n_init, run, lambda result: result[2][-1])
+         self.loss_) = best
         if penalty:
             self.loss_ = dictionary_loss(stats, self.components_, self.coefficients_)
         self.roughness_penalty_ = penalty

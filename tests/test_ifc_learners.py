@@ -152,6 +152,71 @@ def test_continuation_does_not_apply_to_init_arrays_positive_l1_or_other_d_steps
         assert fits[0].n_iter_ == fits[1].n_iter_
 
 
+def _default_mixtures(seed, n=30, n_steps=60):
+    """Mixed tasks of the demonstrator's dictionary (2–3 positive weights), one start each."""
+    from ifc_bench.ifc.primitives import default_dictionary, sample_mixtures
+    rng = np.random.default_rng(seed)
+    dictionary = default_dictionary(FEATURES)
+    positions, mask = first_order_rollout(FEATURES, sample_mixtures(rng, n) @ dictionary.T,
+                                          rng.uniform(0, 1, (n, 2)), n_steps, dt=DT)
+    return dictionary, demo_stats(None, FEATURES, positions=positions, mask=mask, dt=DT)
+
+
+def test_escapes_leave_the_minimum_the_continuation_stops_in():
+    # Measured on these data (N = 30, T = 60), BLAS on one thread as in every command: the
+    # continuation alone stops at 5.4e-9 of ‖Y‖², the span 82° off; with the escapes, at
+    # round-off and 0.07°. 8 of 40 such seeds stop above 1e-10 alone, 1 with the escapes.
+    from ifc_bench.eval.blas import one_blas_thread
+    dictionary, stats = _default_mixtures(8)
+    ridge = stats.relative_ridge(1e-12)
+    with one_blas_thread():
+        alone = DictionaryLearner(FEATURES, 6, ridge=ridge, escapes=()).fit(stats)
+        model = DictionaryLearner(FEATURES, 6, ridge=ridge).fit(stats)
+    assert model.loss_history_[-1] <= alone.loss_history_[-1]
+    assert model.loss_ < 1e-12 * stats.yy.sum()
+    assert np.degrees(principal_angles(dictionary, model.components_)).max() < 0.5
+    assert model.n_iter_ > alone.n_iter_
+
+
+def test_an_escape_is_kept_only_if_its_objective_is_lower():
+    from ifc_bench.ifc.continuation import escape
+    _, _, stats = _tasks(np.random.default_rng(19), 30, 3, starts_per_task=2)
+    rng = np.random.default_rng(0)
+    ends, calls = iter([5.0, 1.0]), []                  # each escape's objective at K = 3
+
+    def learn(n_atoms, start, tol, last):
+        calls.append((n_atoms, last))
+        end = next(ends) if n_atoms == 3 else 0.0
+        return (rng.standard_normal((25, n_atoms)), rng.standard_normal((30, n_atoms)),
+                [end], 10, end)
+    start = (np.eye(25)[:, :3], rng.standard_normal((30, 3)), [3.0], 7, 3.0)
+    kept = escape(learn, stats, start, 3, (1, 2), 1e-6)
+    assert calls == [(4, False), (3, True), (5, False), (4, False), (3, True)]
+    assert kept[2] == [1.0] and kept[3] == 7 + 10 * 5      # the second; every fit counted
+    ends = iter([5.0])
+    assert escape(learn, stats, start, 3, (1,), 1e-6)[0] is start[0]
+
+
+@pytest.mark.parametrize("escapes", [-1, (0,), (1.5,), True, "4", None, (1, True)])
+def test_bad_escapes_are_caught_in_fit(escapes):
+    import re
+    _, _, stats = _tasks(np.random.default_rng(12), 20, 3, starts_per_task=2)
+    with pytest.raises(ValueError, match=r"escapes: expected a sequence of ints >= 1 .*got "
+                                         + re.escape(repr(escapes))):
+        DictionaryLearner(FEATURES, 3, lam=LAM, escapes=escapes).fit(stats)
+
+
+def test_gradient_atoms_are_orthonormal_and_outside_the_span():
+    from ifc_bench.ifc.continuation import gradient_atoms
+    rng = np.random.default_rng(18)
+    dictionary, coefficients, stats = _tasks(rng, 30, 4, starts_per_task=2)
+    wrong = dictionary[:, :3] + 0.3 * rng.standard_normal((25, 3))
+    atoms = gradient_atoms(stats, wrong, coefficients[:, :3], 2)
+    assert atoms.shape == (25, 2)
+    np.testing.assert_allclose(atoms.T @ atoms, np.eye(2), atol=1e-12)
+    np.testing.assert_allclose(wrong.T @ atoms, 0.0, atol=1e-10)
+
+
 def test_extra_atoms_fit_in_what_the_demonstrations_allow():
     from ifc_bench.ifc.continuation import extra_atoms
     _, _, stats = _tasks(np.random.default_rng(16), 8, 3, starts_per_task=4)
