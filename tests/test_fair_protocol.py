@@ -1,16 +1,21 @@
 """The fair protocol of 4.2: one validation rule for every method, and the empirical-Bayes prior."""
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
-from ifc_bench.eval.paper.tuning import GRIDS, candidates, validation_split
+from ifc_bench.eval.paper.fitting import _full, _polished, _refined
+from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, candidates,
+                                         refinements, validation_split)
+from ifc_bench.ifc.em import em_dictionary
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 from ifc_bench.ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
-                 infer_coefficients, infer_with_prior, mix)
+                 infer_coefficients, infer_with_prior, mix, policy_metric, principal_angles,
+                 state_grid)
 
 
 def _stats(n, noise, seed=0, t=60):
@@ -48,7 +53,55 @@ def test_every_method_has_a_grid_and_full_searches_the_product():
     assert set(GRIDS) == set(METHODS)
     full = candidates("full")
     assert len(full) == np.prod([len(v) for v in GRIDS["full"].values()])
-    assert {tuple(sorted(c)) for c in full} == {("em_iter", "prior_scale", "roughness")}
+    assert {tuple(sorted(c)) for c in full} == {("em_iter", "em_roughness", "fit_ridge",
+                                                  "prior_scale", "roughness")}
+
+
+def test_the_settings_tried_after_a_fit_repeat_none_and_release_only_a_prior_there_is():
+    first, smaller = FIT_RIDGES
+    for roughness in GRIDS["full"]["roughness"]:
+        settings = refinements(roughness)
+        keys = [tuple(sorted(s.items())) for s in settings]
+        assert len(set(keys)) == len(keys)
+        assert all(set(s) | {"roughness", "prior_scale"} == set(GRIDS["full"]) for s in settings)
+        for ridge in FIT_RIDGES:
+            assert {"fit_ridge": ridge, "em_iter": 0, "em_roughness": 1} in settings
+            assert {"fit_ridge": ridge, "em_iter": 0, "em_roughness": 0} not in settings
+        released = {"fit_ridge": first, "em_iter": EM_ITER, "em_roughness": 0} in settings
+        assert released == (roughness > 0)
+        assert not any(s["em_iter"] and s["fit_ridge"] == smaller for s in settings)
+
+
+def test_a_setting_whose_field_is_not_finite_is_never_chosen():
+    table = {"m": [{"params": {"x": 0}, "score": float("nan")},
+                   {"params": {"x": 1}, "score": 0.5}, {"params": {"x": 2}, "score": 0.5}]}
+    assert Validation.best(SimpleNamespace(table=table), "m") == {"x": 1}
+
+
+def test_a_fit_continued_at_a_smaller_ridge_recovers_the_span_noise_free():
+    features, dictionary, _, stats = _stats(40, 0.0)
+    config = Config(n_init=1)
+    fitted = _full(features, stats, config, 1.0, 0.0)
+    assert _polished(features, stats, fitted, 1.0, config.coef_ridge, config) is fitted
+    continued = _polished(features, stats, fitted, 1.0, FIT_RIDGES[1], config)
+    assert continued[2].n_iter_ > fitted[2].n_iter_
+    metric = policy_metric(features, state_grid(features, 21))
+    before = principal_angles(dictionary, fitted[0], metric).max()
+    after = principal_angles(dictionary, continued[0], metric).max()
+    assert after < 0.1 * before
+
+
+def test_released_em_starts_from_the_rough_fit_and_drops_its_prior():
+    features, _, _, stats = _stats(80, 0.002)
+    fitted = _full(features, stats, Config(n_init=1), 1.0, 1e-2)
+    model = fitted[2]
+    kept, _ = _refined(stats, fitted, 20)
+    released, prior = _refined(stats, fitted, 20, em_roughness=0)
+    alone, alone_prior, _ = em_dictionary(stats, model.components_, model.coefficients_,
+                                          n_iter=20)
+    np.testing.assert_array_equal(released, alone)
+    assert prior.noise_variance == alone_prior.noise_variance
+    assert np.abs(released - kept).max() > 1e-3
 
 
 def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
@@ -78,9 +131,11 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
                                  n_init=1, noise_levels=(0.001,))
     dataset = record(config)
     level, = fit_models(dataset, config)
+    tried = {m: len(candidates(m)) for m in METHODS} | {"full": len(GRIDS["full"]["prior_scale"])
+             * sum(len(refinements(r)) for r in GRIDS["full"]["roughness"])}
     for method in METHODS:
         rows = level["validation"][method]
-        assert len(rows) == len(candidates(method))
+        assert len(rows) == tried[method]
         best = min(rows, key=lambda row: row["score"])
         assert level["hyperparameters"][method] == best["params"]
     again, = fit_models(dataset, dataclasses.replace(config, n_test=9, n_new_starts=3))
@@ -121,5 +176,8 @@ def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set(noise
         means.append({m: exp42[m]["policy_field"]["field_error_mean"] for m in METHODS}
                      | {f"{m} new start": exp42[m]["new_start"]["rel_l2_mean"]
                         for m in METHODS})
+    # Within 5%, or within 1e-3 of standing still's 1 where a mean is that near exact: the
+    # noise-free full learner continued at the smaller fit ridge scores 0.0035 and 0.0028
+    # here (the oracle 0.036), its atoms' rotation in the span left free by that ridge.
     for name, value in means[0].items():
-        assert means[1][name] == pytest.approx(value, rel=0.05), name
+        assert means[1][name] == pytest.approx(value, rel=0.05, abs=1e-3), name

@@ -57,7 +57,8 @@ def choose(data, train, options):
     chosen = {method: validation.best(method) for method in validation.table}
     stats, model = fit_full(data, train, k, chosen["full"]["roughness"], options,
                             model_at_k.components_)
-    full = refined(data, stats, model, chosen["full"]["em_iter"])
+    full = refined(data, stats, model, chosen["full"]["em_iter"],
+                   chosen["full"]["em_roughness"])
     return {"fit_shapes": [data.names[i] for i in fit],
             "validation_shapes": [data.names[i] for i in held], "k": int(k),
             "k_rows": rows, "hyperparameters": chosen,

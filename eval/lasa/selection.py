@@ -21,7 +21,7 @@ from ifc_bench.ifc.em import em_dictionary
 
 from ..beyond.model_selection import one_standard_error
 from ..paper.methods import cost_betas
-from ..paper.tuning import GRIDS, candidates
+from ..paper.tuning import GRIDS, candidates, refinements
 from .scores import cloning_losses, cost_losses, seen_once_errors
 
 __all__ = ["KS", "Options", "Validation", "fit_full", "refined", "k_ladder", "tune_full"]
@@ -85,12 +85,14 @@ def fit_full(data, shapes, k, roughness, options, init):
                            roughness=roughness, init=init).fit(stats)
 
 
-def refined(data, stats, model, em_iter):
-    """The learner's (D, prior), refined by ``em_iter`` EM iterations if any (``ifc.em``)."""
+def refined(data, stats, model, em_iter, em_roughness=1):
+    """The learner's (D, prior), refined by ``em_iter`` EM iterations if any (``ifc.em``),
+    with the fit's roughness prior or without it (``paper.tuning.refinements``)."""
     if not em_iter:
         return model.components_, CoefficientPrior.fit(stats, model.components_,
                                                        model.coefficients_)
-    penalized = stats.with_roughness(data.features, model.roughness_penalty_)
+    penalized = (stats.with_roughness(data.features, model.roughness_penalty_)
+                 if em_roughness else None)
     dictionary, prior, _ = em_dictionary(stats, model.components_, model.coefficients_,
                                          penalized=penalized, n_iter=em_iter)
     return dictionary, prior
@@ -141,12 +143,19 @@ class Validation:
 
 def tune_full(validation: Validation, fit, k, model_at_k):
     """Try the full learner's roughness × EM × prior grid at K (``tuning.GRIDS``) on the
-    validation shapes, each dictionary fitted on the shapes ``fit``."""
+    validation shapes, each dictionary fitted on the shapes ``fit``; its fits end at
+    ``options.coef_ridge`` (the other ``fit_ridge`` values are not tried)."""
     data, options = validation.data, validation.options
+    if options.coef_ridge not in GRIDS["full"]["fit_ridge"]:
+        raise ValueError(f"options.coef_ridge: expected one of {GRIDS['full']['fit_ridge']} "
+                         f"(the full learner's fit_ridge grid), got {options.coef_ridge!r}")
     stats = data.concatenate(fit)
     for roughness in GRIDS["full"]["roughness"]:
         model = model_at_k if roughness == 0 else fit_full(
             data, fit, k, roughness, options, model_at_k.components_)[1]
-        for em_iter in GRIDS["full"]["em_iter"]:
-            validation.try_cost("full", refined(data, stats, model, em_iter),
-                                fixed={"roughness": roughness, "em_iter": em_iter})
+        for em in refinements(roughness):
+            if em["fit_ridge"] != options.coef_ridge:
+                continue                # the fit is not continued at another ridge here
+            validation.try_cost("full", refined(data, stats, model, em["em_iter"],
+                                                em["em_roughness"]),
+                                fixed={"roughness": roughness, **em})

@@ -17,7 +17,7 @@ from ifc_bench.ifc.steps import a_step
 from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
-from .tuning import GRIDS, Validation, validation_split
+from .tuning import GRIDS, Validation, refinements, validation_split
 
 __all__ = ["fit_messages", "fit_models"]
 
@@ -38,13 +38,30 @@ def _full(features, stats, config: Config, lam, roughness):
             model, stats.with_roughness(features, model.roughness_penalty_))
 
 
-def _refined(stats, fitted, em_iter):
-    """The alternating fit, or its EM refinement (``ifc.em``) if ``em_iter``: (D, prior)."""
+def _polished(features, stats, fitted, lam, fit_ridge, config: Config):
+    """The full learner's fit ``fitted`` (``_full``), continued at the relative A-step ridge
+    ``fit_ridge`` when that is not the configuration's ``coef_ridge`` (``tuning.FIT_RIDGES``):
+    the same tuple, its learner's ``n_iter_`` counting both fits."""
+    if fit_ridge == config.coef_ridge:
+        return fitted
+    model = fitted[2]
+    polish = DictionaryLearner(features, model.n_components, lam=lam,
+                               ridge=stats.relative_ridge(fit_ridge), roughness=model.roughness,
+                               init=model.components_).fit(stats)
+    polish.n_iter_ += model.n_iter_
+    return (polish.components_, CoefficientPrior.fit(stats, polish.components_,
+                                                     polish.coefficients_), polish, fitted[3])
+
+
+def _refined(stats, fitted, em_iter, em_roughness=1):
+    """The alternating fit, or its EM refinement (``ifc.em``) if ``em_iter``, with the fit's
+    roughness prior or without it (``tuning.refinements``): (D, prior)."""
     dictionary, prior, model, penalized = fitted
     if not em_iter:
         return dictionary, prior
     refined, prior, _ = em_dictionary(stats, dictionary, model.coefficients_,
-                                      penalized=penalized, n_iter=em_iter)
+                                      penalized=penalized if em_roughness else None,
+                                      n_iter=em_iter)
     return refined, prior
 
 
@@ -71,9 +88,12 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
                                     train.dictionary))
     for roughness in GRIDS["full"]["roughness"]:
         fitted = _full(features, part, config, train.lam, roughness)
-        for em_iter in GRIDS["full"]["em_iter"]:
-            val.try_method("full", _refined(part, fitted, em_iter),
-                           fixed={"roughness": roughness, "em_iter": em_iter})
+        ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
+                for ridge in GRIDS["full"]["fit_ridge"]}
+        for em in refinements(roughness):
+            val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
+                                            em["em_roughness"]),
+                           fixed={"roughness": roughness, **em})
     return val
 
 
@@ -110,9 +130,13 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
             train_stats(train, noise, level_index, config.seed, (1.0,), positions),
             train.coefficients)
         say(f"noise {noise:g}: full dictionary learner (4.2)")
-        fitted_full = _full(features, stats, config, train.lam, chosen["full"]["roughness"])
+        fitted_full = _polished(features, stats,
+                               _full(features, stats, config, train.lam,
+                                     chosen["full"]["roughness"]),
+                               train.lam, chosen["full"]["fit_ridge"], config)
         full = fitted_full[2]
-        d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"])
+        d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
+                                      chosen["full"]["em_roughness"])
         loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
         priors = {"from_coefficients": coef_prior, "full": full_prior,
                   "oracle": _known(features, stats, train.coefficients, train.lam,

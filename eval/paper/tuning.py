@@ -19,7 +19,8 @@ from .. import streams
 from .methods import cost_betas, fit_cloner
 from .protocol import FIELD_GRID
 
-__all__ = ["PRIOR_SCALES", "EM_ITER", "GRIDS", "validation_split", "candidates", "Validation"]
+__all__ = ["PRIOR_SCALES", "EM_ITER", "FIT_RIDGES", "GRIDS", "validation_split", "candidates",
+           "refinements", "Validation"]
 
 PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
 """The empirical-Bayes prior's weight s (``ifc.prior``); 0 is eq. 6 with the A-step ridge."""
@@ -27,11 +28,20 @@ PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
 EM_ITER = 200
 """EM iterations after the full learner's alternating fit (``ifc.em``), when chosen."""
 
+FIT_RIDGES = (1e-8, 1e-12)
+"""The relative A-step ridge the full learner's fit ends at. The fit runs at the
+configuration's ``coef_ridge`` (by default 1e-8, the first), which keeps its continuation
+determinate; any other value continues it from there (``fitting._polished``). Noise-free, at
+the ``--quick`` sizes, 1e-8 leaves one direction of the span 0.6–5.8° off (the ridge trades
+loss for smaller coefficients); continued at 1e-12 the span is within 0.01° of the
+demonstrator's."""
+
 GRIDS = {
     "flat": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
     "flat_roughness": {"roughness": (1e-4, 1e-3, 1e-2, 1e-1, 1.0), "ridge": (1e-8, 1e-4, 1e-2)},
     "from_coefficients": {"prior_scale": PRIOR_SCALES},
-    "full": {"roughness": (0.0, 1e-3, 1e-2), "em_iter": (0, EM_ITER), "prior_scale": PRIOR_SCALES},
+    "full": {"roughness": (0.0, 1e-3, 1e-2), "fit_ridge": FIT_RIDGES, "em_iter": (0, EM_ITER),
+             "em_roughness": (1, 0), "prior_scale": PRIOR_SCALES},
     "oracle": {"prior_scale": PRIOR_SCALES},
     "behavior_cloning": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
 }
@@ -55,6 +65,26 @@ def validation_split(starts, fraction, seed, min_fit=1):
     by_content = np.lexsort(starts.T[::-1])
     order = by_content[streams.generator(seed, streams.VALIDATION).permutation(n)]
     return np.sort(order[n_val:]), np.sort(order[:n_val])
+
+
+def refinements(roughness):
+    """The full learner's settings worth trying after its fit at ``roughness``, as dicts.
+
+    ``fit_ridge`` is the A-step ridge its fit ends at (``FIT_RIDGES``). ``em_iter`` 0 keeps
+    the alternating fit. Otherwise ``em_roughness`` (a number, as results.json keeps every
+    setting) says whether EM keeps the roughness prior (1) or runs on eq. 5's own Gaussian
+    model, the prior having only shaped the fit EM starts from (0).
+    On seed 0 at σ = 0.0005 (the default sizes, roughness 1e-3) EM without the prior reached
+    the likelihood that EM from the demonstrator's own atoms reaches (71,408, against 71,373
+    with it). Settings that repeat another (no EM; no roughness to drop) are left out, and EM
+    starts from the fit at the first ``fit_ridge`` only, which bounds the EM runs.
+    """
+    grid = GRIDS["full"]
+    first = grid["fit_ridge"][0]
+    return [{"fit_ridge": ridge, "em_iter": em_iter, "em_roughness": keep}
+            for ridge in grid["fit_ridge"] for em_iter in grid["em_iter"]
+            for keep in grid["em_roughness"]
+            if (keep or (em_iter and roughness)) and (ridge == first or not em_iter)]
 
 
 def candidates(method):
@@ -102,7 +132,9 @@ class Validation:
             rows.append({"params": params, "score": score})
 
     def best(self, method):
-        """The setting with the lowest score (the first tried among equals)."""
+        """The setting with the lowest score (the first tried among equals; a setting whose
+        field is not finite never wins)."""
         rows = self.table[method]
-        return dict(rows[int(np.argmin([row["score"] for row in rows]))]["params"])
+        scores = np.array([row["score"] for row in rows])
+        return dict(rows[int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))]["params"])
 
