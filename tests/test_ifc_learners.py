@@ -131,13 +131,16 @@ def test_default_fit_reaches_the_floor_and_the_span_from_a_single_start(seed, pa
     assert np.all(np.diff(history) <= 1e-9 * history[0])
 
 
-@pytest.mark.parametrize("overparam", [-1, 1.5, True, "4", None])
-def test_bad_overparam_is_caught_in_fit(overparam):
+@pytest.mark.parametrize("name, value, expected", [
+    *[("overparam", v, "an int >= 0") for v in (-1, 1.5, True, "4", None)],
+    *[("escapes", v, "a sequence of ints >= 1") for v in (-1, (0,), (1.5,), True, "4", None,
+                                                           (1, True))]])
+def test_bad_continuation_settings_are_caught_in_fit(name, value, expected):
     import re
     _, _, stats = _tasks(np.random.default_rng(12), 20, 3, starts_per_task=2)
-    with pytest.raises(ValueError, match=r"overparam: expected an int >= 0 .*got "
-                                         + re.escape(repr(overparam))):
-        DictionaryLearner(FEATURES, 3, lam=LAM, overparam=overparam).fit(stats)
+    with pytest.raises(ValueError, match=rf"{name}: expected {expected} .*got "
+                                         + re.escape(repr(value))):
+        DictionaryLearner(FEATURES, 3, lam=LAM, **{name: value}).fit(stats)
 
 
 def test_continuation_does_not_apply_to_init_arrays_positive_l1_or_other_d_steps():
@@ -195,15 +198,6 @@ def test_an_escape_is_kept_only_if_its_objective_is_lower():
     assert kept[2] == [1.0] and kept[3] == 7 + 10 * 5      # the second; every fit counted
     ends = iter([5.0])
     assert escape(learn, stats, start, 3, (1,), 1e-6)[0] is start[0]
-
-
-@pytest.mark.parametrize("escapes", [-1, (0,), (1.5,), True, "4", None, (1, True)])
-def test_bad_escapes_are_caught_in_fit(escapes):
-    import re
-    _, _, stats = _tasks(np.random.default_rng(12), 20, 3, starts_per_task=2)
-    with pytest.raises(ValueError, match=r"escapes: expected a sequence of ints >= 1 .*got "
-                                         + re.escape(repr(escapes))):
-        DictionaryLearner(FEATURES, 3, lam=LAM, escapes=escapes).fit(stats)
 
 
 def test_gradient_atoms_are_orthonormal_and_outside_the_span():
