@@ -11,11 +11,11 @@ from ifc_bench.eval.paper import METHODS, fit_models
 from ifc_bench.eval.paper.fitting import _full, _polished, _refined
 from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, candidates,
                                          refinements, validation_split)
-from ifc_bench.ifc.em import em_dictionary
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 from ifc_bench.ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
                  infer_coefficients, infer_with_prior, mix, policy_metric, principal_angles,
                  state_grid)
+from ifc_bench.ifc.em import em_dictionary
 
 
 def _stats(n, noise, seed=0, t=60):

@@ -73,11 +73,12 @@ def refinements(roughness):
     ``fit_ridge`` is the A-step ridge its fit ends at (``FIT_RIDGES``). ``em_iter`` 0 keeps
     the alternating fit. Otherwise ``em_roughness`` (a number, as results.json keeps every
     setting) says whether EM keeps the roughness prior (1) or runs on eq. 5's own Gaussian
-    model, the prior having only shaped the fit EM starts from (0).
-    On seed 0 at σ = 0.0005 (the default sizes, roughness 1e-3) EM without the prior reached
-    the likelihood that EM from the demonstrator's own atoms reaches (71,408, against 71,373
-    with it). Settings that repeat another (no EM; no roughness to drop) are left out, and EM
-    starts from the fit at the first ``fit_ridge`` only, which bounds the EM runs.
+    model, the prior having only shaped the fit EM starts from (0). On seed 0 at σ = 0.0005
+    (the default sizes, roughness 1e-3) EM without the prior reached the likelihood that EM
+    from the demonstrator's own atoms reaches (71,408, against 71,373 with it).
+
+    Settings that repeat another (no EM; no roughness to drop) are left out, and EM starts
+    from the fit at the first ``fit_ridge`` only, which bounds the EM runs.
     """
     grid = GRIDS["full"]
     first = grid["fit_ridge"][0]
