@@ -9,8 +9,8 @@ import pytest
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
 from ifc_bench.eval.paper.fitting import _full, _polished, _refined
-from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, candidates,
-                                         refinements, validation_split)
+from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
+                                         candidates, refinements, validation_split)
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 from ifc_bench.ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
                  infer_coefficients, infer_with_prior, mix, policy_metric, principal_angles,
@@ -73,9 +73,10 @@ def test_the_settings_tried_after_a_fit_repeat_none_and_release_only_a_prior_the
 
 
 def test_a_setting_whose_field_is_not_finite_is_never_chosen():
-    table = {"m": [{"params": {"x": 0}, "score": float("nan")},
-                   {"params": {"x": 1}, "score": 0.5}, {"params": {"x": 2}, "score": 0.5}]}
-    assert Validation.best(SimpleNamespace(table=table), "m") == {"x": 1}
+    rows = [{"params": {"x": 0}, "score": float("nan")}, {"params": {"x": 1}, "score": 0.5},
+            {"params": {"x": 2}, "score": 0.5}, {"params": {"x": 3}, "score": float("inf")}]
+    assert best_params(rows) == {"x": 1}
+    assert Validation.best(SimpleNamespace(table={"m": rows}), "m") == {"x": 1}
 
 
 def test_a_fit_continued_at_a_smaller_ridge_recovers_the_span_noise_free():

@@ -14,7 +14,7 @@ import numpy as np
 from ifc_bench.ifc import flat_betas
 
 from ..body import Body
-from ..paper.tuning import candidates, validation_split
+from ..paper.tuning import best_params, candidates, validation_split
 from .scores import cost_losses, trajectory_scores
 from .shapes import pooled, starts_of
 
@@ -36,7 +36,7 @@ def _choose(stats, starts, seed):
     fit, held = validation_split(starts, 0.25, seed)
     rows = [{"params": p, "score": _relative(_fit(stats[fit], p["ridge"]), stats[held])}
             for p in candidates("flat")]
-    return rows[int(np.argmin([r["score"] for r in rows]))]["params"]["ridge"], rows
+    return best_params(rows)["ridge"], rows
 
 
 def leave_one_demonstration_out(data, seed=0, progress=None):

@@ -21,7 +21,7 @@ from ifc_bench.ifc.em import em_dictionary
 
 from ..beyond.model_selection import one_standard_error
 from ..paper.methods import cost_betas
-from ..paper.tuning import GRIDS, candidates, refinements
+from ..paper.tuning import GRIDS, best_params, candidates, refinements
 from .scores import cloning_losses, cost_losses, seen_once_errors
 
 __all__ = ["KS", "Options", "Validation", "fit_full", "refined", "k_ladder", "tune_full"]
@@ -136,9 +136,8 @@ class Validation:
             rows.append({"params": params, "score": float(np.mean(errors))})
 
     def best(self, method):
-        """The setting with the lowest score (the first tried among equals)."""
-        rows = self.table[method]
-        return dict(rows[int(np.argmin([row["score"] for row in rows]))]["params"])
+        """The setting with the lowest score (``paper.tuning.best_params``)."""
+        return dict(best_params(self.table[method]))
 
 
 def tune_full(validation: Validation, fit, k, model_at_k):

@@ -20,7 +20,7 @@ from .methods import cost_betas, fit_cloner
 from .protocol import FIELD_GRID
 
 __all__ = ["PRIOR_SCALES", "EM_ITER", "FIT_RIDGES", "GRIDS", "validation_split", "candidates",
-           "refinements", "Validation"]
+           "refinements", "best_params", "Validation"]
 
 PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
 """The empirical-Bayes prior's weight s (``ifc.prior``); 0 is eq. 6 with the A-step ridge."""
@@ -88,6 +88,13 @@ def refinements(roughness):
             if (keep or (em_iter and roughness)) and (ridge == first or not em_iter)]
 
 
+def best_params(rows):
+    """The ``params`` of the row with the lowest ``score``, the first tried among equals; a
+    setting whose score is not finite never wins."""
+    scores = np.array([row["score"] for row in rows], dtype=float)
+    return rows[int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))]["params"]
+
+
 def candidates(method):
     """Every setting of ``method``'s grid, as dicts, in grid order."""
     grid = GRIDS[method]
@@ -133,9 +140,6 @@ class Validation:
             rows.append({"params": params, "score": score})
 
     def best(self, method):
-        """The setting with the lowest score (the first tried among equals; a setting whose
-        field is not finite never wins)."""
-        rows = self.table[method]
-        scores = np.array([row["score"] for row in rows])
-        return dict(rows[int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))]["params"])
+        """The setting with the lowest score (``best_params``)."""
+        return dict(best_params(self.table[method]))
 
