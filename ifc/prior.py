@@ -74,8 +74,10 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     """Each demonstration's posterior-mode coefficients (module docstring): (M, K).
 
     ``scale`` is s, the weight of the prior relative to empirical Bayes; 0 gives eq. 6.
-    ``ridge`` adds ridge·‖a‖², as the A-step's ridge does (it keeps a demonstration that
-    barely moved determinate). ``positive`` keeps the coefficients non-negative.
+    ``ridge`` adds ridge·‖D a‖², a ridge on the cost β = D a (it keeps a demonstration that
+    barely moved determinate). Unlike the A-step's ridge·‖a‖² it does not depend on the
+    atoms' basis: D R and R⁻¹a infer the same β for any invertible R (K, K), as the prior
+    does. ``positive`` keeps the coefficients non-negative.
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     scale = check_nonneg(scale, "scale")
@@ -87,7 +89,7 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     system = reduced_grams(stats, dictionary)[1]                          # Dᵀ G_i D
     weight = scale * prior.noise_variance * prior.precision              # (K, K)
     b = stats.moment @ dictionary + weight @ prior.mean
-    system = system + weight + ridge * np.eye(k)
+    system = system + weight + ridge * (dictionary.T @ dictionary)
     if positive:
         return nonneg_qp(system, b)
     return batched_solve(system, b)

@@ -119,6 +119,16 @@ def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
     assert bayes < 0.8 * plain
     with pytest.raises(ValueError, match="scale: expected"):
         infer_with_prior(noisy, dictionary, prior, -1.0)
+    # the ridge is on β = D a: a change of basis R of the atoms leaves every inferred β
+    mixing = np.random.default_rng(3).normal(size=(6, 6)) + 3 * np.eye(6)
+    moved = CoefficientPrior.fit(noisy, dictionary @ mixing,
+                                 coefficients @ np.linalg.inv(mixing).T)
+    for scale, ridge in ((0.0, 1e-2), (0.0, 1e-4)):
+        np.testing.assert_allclose(
+            mix(dictionary @ mixing, infer_with_prior(noisy, dictionary @ mixing, moved, scale,
+                                                      ridge=ridge)),
+            mix(dictionary, infer_with_prior(noisy, dictionary, prior, scale, ridge=ridge)),
+            rtol=1e-6, atol=1e-9)
     with pytest.raises(ValueError, match="prior: expected 5 coefficients"):
         infer_with_prior(noisy, dictionary[:, :5], prior)
 
@@ -177,8 +187,5 @@ def test_the_headline_means_do_not_depend_on_the_order_of_the_training_set(noise
         means.append({m: exp42[m]["policy_field"]["field_error_mean"] for m in METHODS}
                      | {f"{m} new start": exp42[m]["new_start"]["rel_l2_mean"]
                         for m in METHODS})
-    # Within 5%, or within 1e-3 of standing still's 1 where a mean is that near exact: the
-    # noise-free full learner continued at the smaller fit ridge scores 0.0035 and 0.0028
-    # here (the oracle 0.036), its atoms' rotation in the span left free by that ridge.
     for name, value in means[0].items():
-        assert means[1][name] == pytest.approx(value, rel=0.05, abs=1e-3), name
+        assert means[1][name] == pytest.approx(value, rel=0.05), name
