@@ -76,8 +76,9 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     ``scale`` is s, the weight of the prior relative to empirical Bayes; 0 gives eq. 6.
     ``ridge`` adds ridge·‖D a‖², a ridge on the cost β = D a (it keeps a demonstration that
     barely moved determinate). Unlike the A-step's ridge·‖a‖² it does not depend on the
-    atoms' basis: D R and R⁻¹a infer the same β for any invertible R (K, K), as the prior
-    does. ``positive`` keeps the coefficients non-negative.
+    atoms' basis: with ``scale`` 0, D R infers the same β as D for any invertible R (K, K).
+    (The prior's Σ moves with the basis too, but not its floor, ``from_moments``.)
+    ``positive`` keeps the coefficients non-negative.
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     scale = check_nonneg(scale, "scale")

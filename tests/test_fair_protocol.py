@@ -119,7 +119,8 @@ def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
     assert bayes < 0.8 * plain
     with pytest.raises(ValueError, match="scale: expected"):
         infer_with_prior(noisy, dictionary, prior, -1.0)
-    # the ridge is on β = D a: a change of basis R of the atoms leaves every inferred β
+    # the ridge is on β = D a: without the prior, a change of basis R of the atoms leaves
+    # every inferred β as it was
     mixing = np.random.default_rng(3).normal(size=(6, 6)) + 3 * np.eye(6)
     moved = CoefficientPrior.fit(noisy, dictionary @ mixing,
                                  coefficients @ np.linalg.inv(mixing).T)
