@@ -20,6 +20,10 @@ over repeats, with its anchor measured in the same run:
   10 seeds of the default;
 - the default fit's time at N = 200 and N = 20,000 (targets 1 s and 20 s), beside the old
   K-atom alternating fit (``overparam=0``, one start) in the same run.
+
+Everything runs with BLAS on one thread, as every ``ifc-bench`` command fits
+(``eval.blas.one_blas_thread``): numpy's and scipy's own thread pools otherwise hand work to
+each other at a cost of milliseconds per call on these small systems.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from ifc_bench.ifc import RBFFeatures, demo_stats, first_order_rollout, mix
 from ifc_bench.ifc.dictionary import DictionaryLearner
 from ifc_bench.ifc.steps import AStep, PackedGram, a_step, d_step_exact, lm_step
 
+from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
 
 from .timing import median_time
@@ -184,16 +189,18 @@ def main(argv=None):
     parser.add_argument("--large-repeats", type=int, default=3,
                         help="repeats of the N = 20,000 fits (default 3)")
     args = parser.parse_args(argv)
-    floor = floor_seeds(200, 10)
-    time_small = {**fit_times(200, args.repeats), "target_s": 1.0}
-    time_large = {**fit_times(20_000, args.large_repeats), "target_s": 20.0}
-    small = iteration_times(200, args.repeats * 5)
-    large = iteration_times(20_000, args.repeats)
-    fit = fits(200, restarts=6, repeats=args.repeats, naive_budget=args.naive_budget)
+    with one_blas_thread():
+        floor = floor_seeds(200, 10)
+        time_small = {**fit_times(200, args.repeats), "target_s": 1.0}
+        time_large = {**fit_times(20_000, args.large_repeats), "target_s": 20.0}
+        small = iteration_times(200, args.repeats * 5)
+        large = iteration_times(20_000, args.repeats)
+        fit = fits(200, restarts=6, repeats=args.repeats, naive_budget=args.naive_budget)
     naive = fit["naive"]
     result = {
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
-                    "processor": platform.processor() or platform.machine()},
+                    "processor": platform.processor() or platform.machine(),
+                    "blas_threads": 1},
         "iteration_n200": {**small, "target_s": 1e-3},
         "iteration_n20000": {**large, "target_s": 50e-3},
         "fit_n200": {"ours_median_s": fit["default_fit_median_s"], "target_s": 0.5,
