@@ -26,8 +26,9 @@ class Config:
     noise_levels: tuple = (0.0, 0.0005, 0.002)
     """Observation noise standard deviations, in state units; the first is the default."""
     coef_ridge: float = 1e-8
-    """Ridge on the coefficients (A-steps and inference), relative to ΦᵀΦ's mean diagonal:
-    it keeps a demonstration that spent most of its time against a wall determinate."""
+    """Ridge relative to ΦᵀΦ's mean diagonal, on the coefficients ‖a‖² in the A-steps and on
+    the task ‖D a‖² in the inference (``ifc.infer_with_prior``): it keeps a demonstration
+    that spent most of its time against a wall determinate."""
     validation_fraction: float = 0.25
     """Training demonstrations held out to choose every method's hyperparameters (the others
     are validated on them, ``paper.tuning``); the learners are then refitted on all."""
