@@ -51,6 +51,8 @@ def _config(args, n_atoms=Config.n_components) -> Config:
                           ("n_components", "n_components"), ("noise_levels", "noise")):
         if getattr(args, option) is not None:
             values[field] = getattr(args, option)
+    if getattr(args, "position_noise", None) is not None:
+        values["position_noise"] = args.position_noise
     config = Config(seed=args.seed, **values)
     # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
     # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.

@@ -35,6 +35,10 @@ class Config:
     n_init: int = 4
     """Initializations of the full learner (the "flat" subspace, then random)."""
     seed: int = 0
+    position_noise: tuple = (0.0,)
+    """The noise models every cost method chooses from on validation, as the ratio r of
+    ``ifc.demo_stats``'s generalized least squares for differenced position noise; (0.0,),
+    ordinary least squares alone, is the default (``--position-noise``)."""
 
 
 QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}
@@ -42,7 +46,8 @@ QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init"
 
 
 def config_dict(config: Config) -> dict:
-    """The configuration as results.json and models.npz store it (noise levels as a list)."""
+    """The configuration as results.json and models.npz store it (tuples as lists)."""
     d = dataclasses.asdict(config)
     d["noise_levels"] = list(d["noise_levels"])
+    d["position_noise"] = list(d["position_noise"])
     return d

@@ -31,14 +31,15 @@ def observed_train(train: DemoDataset, noise, level_index, seed):
     return observe(train.positions, noise, rng)
 
 
-def train_stats(train: DemoDataset, noise, level_index, seed, response, positions=None
-                ) -> DemoStats:
+def train_stats(train: DemoDataset, noise, level_index, seed, response, positions=None,
+                position_noise=0.0) -> DemoStats:
     """Sufficient statistics of the training set as observed at one noise level.
 
     ``positions``: the observed positions if already drawn (``observed_train``).
+    ``position_noise``: the noise model's ratio r (``ifc.demo_stats``); 0 is least squares.
     """
     if positions is None:
         positions = observed_train(train, noise, level_index, seed)
     return demo_stats(None, train.make_features(), train.lam, mask=train.mask, dt=train.dt,
-                      positions=positions, response=response)
+                      positions=positions, response=response, position_noise=position_noise)
 

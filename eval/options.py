@@ -12,7 +12,7 @@ from ifc_bench.envs.bodies import BODIES
 from .beyond import SECTIONS
 from .config import QUICK
 from .sweep.presets import PRESETS
-from .schema import CONFIG_FIELDS, NOISE_LEVEL
+from .schema import CONFIG_FIELDS, NOISE_LEVEL, NOISE_RATIO
 
 __all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
 
@@ -72,18 +72,28 @@ def _field_int(name, field):
     return _int_in(name, CONFIG_FIELDS[field].low, CONFIG_FIELDS[field].high)
 
 
-def _noise_levels(text):
-    try:
-        levels = tuple(float(part) for part in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--noise: expected comma-separated numbers, got {text!r}") from None
-    low, high = NOISE_LEVEL.low, NOISE_LEVEL.high
-    bad = [v for v in levels if not (math.isfinite(v) and low <= v <= high)]
-    if bad or not levels:
-        raise argparse.ArgumentTypeError(
-            f"--noise: expected levels in [{low}, {high}] (state units), got {text!r}")
-    return levels
+def _numbers(option, rule, what, distinct=False):
+    """A parser of comma-separated numbers in ``rule``'s range, named ``what``; no repeats if
+    ``distinct``."""
+    def parse(text):
+        try:
+            values = tuple(float(part) for part in text.split(","))
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{option}: expected comma-separated numbers, got {text!r}") from None
+        if not all(math.isfinite(v) and rule.low <= v <= rule.high for v in values):
+            raise argparse.ArgumentTypeError(
+                f"{option}: expected {what[0]} in [{rule.low:g}, {rule.high:g}]{what[1]}, "
+                f"got {text!r}")
+        if distinct and len(set(values)) != len(values):
+            raise argparse.ArgumentTypeError(
+                f"{option}: expected distinct {what[0]}, got {text!r}")
+        return values
+    return parse
+
+
+_noise_levels = _numbers("--noise", NOISE_LEVEL, ("levels", " (state units)"))
+_noise_ratios = _numbers("--position-noise", NOISE_RATIO, ("ratios", ""), distinct=True)
 
 
 def _field_ints(name, field):
@@ -156,7 +166,12 @@ def _cluster_options(parser, what, otherwise=""):
                         help="workers of the local cluster (default: one per core)")
 
 
-def _config_options(parser):
+def _config_options(parser, fits=False):
+    if fits:
+        parser.add_argument("--position-noise", type=_noise_ratios, metavar="R0,R1,...",
+                            help="noise models each cost method chooses from on validation, "
+                                 "ratios r of differenced position noise's generalized least "
+                                 "squares, e.g. 0,10,100 (default 0: least squares)")
     parser.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
                         help="random seed (default 0); the same seed gives the same numbers")
     parser.add_argument("--quick", action="store_true",
@@ -248,7 +263,7 @@ def build_parser(version="unknown"):
     _results_folder_options(p, "results")
     _body_option(p)
     _dictionary_option(p)
-    _config_options(p)
+    _config_options(p, fits=True)
     p = sub.add_parser("record", help="record the training demonstrations")
     p.add_argument("--out", type=Path, default=Path("results/demos.npz"),
                    help="the dataset file to write (default results/demos.npz)")
@@ -259,7 +274,7 @@ def build_parser(version="unknown"):
     _dataset_option(p)
     p.add_argument("--out", type=Path, default=Path("results/models.npz"),
                    help="the models file to write (default results/models.npz)")
-    _config_options(p)
+    _config_options(p, fits=True)
     p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
     _dataset_option(p)
     p.add_argument("--models", type=Path, default=Path("results/models.npz"),

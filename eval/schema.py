@@ -215,10 +215,15 @@ the same ranges (``options``)."""
 NOISE_LEVEL = Value("number", 0, 0.1)
 """One observation-noise level, in state units."""
 
+NOISE_RATIO = Value("number", 0, 1e6)
+"""One ratio r of the generalized least squares for differenced position noise."""
+
 
 def check_config(path, field, value) -> Config:
     """The Config a stored configuration gives: Config's keys, each of its type and range."""
     names = [f.name for f in dataclasses.fields(Config)]
+    if isinstance(value, dict) and "position_noise" not in value:
+        value = {**value, "position_noise": [0.0]}      # written before the option existed
     expect_object(path, field, value, names)
     unknown = sorted(set(value) - set(names))
     if unknown:
@@ -230,10 +235,15 @@ def check_config(path, field, value) -> Config:
         raise fail(path, f"{field}.noise_levels", "at least one noise level", "[]")
     for i, noise in enumerate(levels):
         NOISE_LEVEL.check(path, f"{field}.noise_levels[{i}]", noise)
+    ratios = Value("list").check(path, f"{field}.position_noise", value["position_noise"])
+    if not ratios:
+        raise fail(path, f"{field}.position_noise", "at least one noise model", "[]")
+    for i, ratio in enumerate(ratios):
+        NOISE_RATIO.check(path, f"{field}.position_noise[{i}]", ratio)
     if value["n_components"] > value["n_train"]:
         raise fail(path, f"{field}.n_components", f"K <= n_train = {value['n_train']}",
                    f"{value['n_components']}")
-    return Config(**{**value, "noise_levels": tuple(levels)})
+    return Config(**{**value, "noise_levels": tuple(levels), "position_noise": tuple(ratios)})
 
 
 _RESULTS = {"schema_version": Value("int"), "ifc_bench_version": Value("text"),

@@ -26,6 +26,9 @@ from ifc_bench.eval.paper import METHODS
     (["reproduce", "--noise", "-0.1"], "--noise: expected levels in [0, 0.1]"),
     (["reproduce", "--noise", "nan"], "--noise: expected levels in [0, 0.1]"),
     (["reproduce", "--noise", "a,b"], "--noise: expected comma-separated numbers"),
+    (["reproduce", "--position-noise", "-1"], "--position-noise: expected ratios in [0, 1e+06]"),
+    (["fit", "--position-noise", "0,10,1e1"], "--position-noise: expected distinct ratios"),
+    (["reproduce", "--position-noise", "ten"], "--position-noise: expected comma-separated"),
     (["reproduce", "--n-train", "3", "--n-components", "6"], "expected K < N = 3"),
     (["reproduce", "--n-train", "6", "--n-components", "6"], "expected K < N = 6"),
 ])

@@ -87,6 +87,15 @@ def _valid_noise(text):
     return all(0 <= v <= 0.1 for v in levels)
 
 
+def _valid_ratios(text):
+    """``--position-noise``: distinct ratios r in [0, 1e6]."""
+    try:
+        ratios = [float(part) for part in text.split(",")]
+    except ValueError:
+        return False
+    return all(0 <= r <= 1e6 for r in ratios) and len(set(ratios)) == len(ratios)
+
+
 _NUMBERISH = st.one_of(
     st.sampled_from(["", " ", "abc", "1.5", "1e3", "nan", "NaN", "inf", "-inf", "-1", "-0.5",
                      "0x10", "1,2", "9" * 400, "-" + "9" * 40, "1e999", "None", "[]", "--"]),
@@ -118,6 +127,10 @@ def _bad_value(option):
     if option == "--noise":
         return st.one_of(_NUMBERISH, st.lists(_NUMBERISH, min_size=1, max_size=4).map(
             ",".join)).filter(lambda t: not _valid_noise(t))
+    if option == "--position-noise":
+        return st.one_of(_NUMBERISH, st.sampled_from(["0,0", "10,1e1", "0,-1"]),
+                         st.lists(_NUMBERISH, min_size=1, max_size=4).map(",".join)).filter(
+            lambda t: not _valid_ratios(t))
     raise KeyError(option)
 
 

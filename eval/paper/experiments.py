@@ -76,10 +76,18 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     return out
 
 
+def _noise_model(params):
+    """The noise model's ratio r a cost method chose (0, least squares, in models written
+    before the choice existed)."""
+    return params.get("position_noise", 0.0)
+
+
 def _inferred_betas(stats, features, models, true_dictionary, config: Config):
     """Each cost-based method's β for the demonstrations, tuned (``methods``): method → (M, F).
 
-    The oracle infers on ``true_dictionary``, the demonstrator's own.
+    ``stats``: the demonstrations' statistics per noise model, ratio r → DemoStats, each
+    method reading those of the one it chose. The oracle infers on ``true_dictionary``, the
+    demonstrator's own.
     """
     dictionaries = {"from_coefficients": models["from_coefficients"], "full": models["full"],
                     "oracle": true_dictionary}
@@ -88,8 +96,9 @@ def _inferred_betas(stats, features, models, true_dictionary, config: Config):
         model = None
         if method in dictionaries:
             model = (dictionaries[method], models["priors"][method])
-        out[method] = cost_betas(method, stats, features, models["hyperparameters"][method],
-                                 model, config.coef_ridge)
+        params = models["hyperparameters"][method]
+        out[method] = cost_betas(method, stats[_noise_model(params)], features, params, model,
+                                 config.coef_ridge)
     return out
 
 
@@ -103,8 +112,9 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     n_test, n_new = config.n_test, config.n_new_starts
     demo_seen = observe(demo.positions, noise,
                         streams.generator(config.seed, streams.DEMO_NOISE, level))
-    stats = demo_stats(None, features, train.lam, positions=demo_seen, mask=demo.mask,
-                       dt=demo.dt, response=response_of(train))
+    stats = {r: demo_stats(None, features, train.lam, positions=demo_seen, mask=demo.mask,
+                           dt=demo.dt, response=response_of(train), position_noise=r)
+             for r in sorted({_noise_model(models["hyperparameters"][m]) for m in COST_METHODS})}
     betas = _inferred_betas(stats, features, models, train.dictionary, config)
     cloner = fit_cloner(features, demo_seen, demo.commands, demo.mask, demo.dt,
                         models["hyperparameters"]["behavior_cloning"])

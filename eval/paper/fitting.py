@@ -74,26 +74,36 @@ def _known(features, stats, coefficients, lam, dictionary=None):
 
 
 def _tune(train: DemoDataset, features, stats, positions, config: Config, validation):
-    """Score every method's grid on the held-out demonstrations; returns ``Validation``."""
+    """Score every method's grid on the held-out demonstrations; returns ``Validation``.
+
+    ``stats``: the training set's statistics under each noise model, ratio r → DemoStats;
+    every cost method is tried under each.
+    """
     fit, held = validation
-    val = Validation(features, train.lam, stats[held], positions[held], train.commands[held],
-                     train.mask[held], train.dt,
+    val = Validation(features, train.lam, {r: s[held] for r, s in stats.items()},
+                     positions[held], train.commands[held], train.mask[held], train.dt,
                      mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
-    part = stats[fit]
-    for method in ("flat", "flat_roughness", "behavior_cloning"):
-        val.try_method(method)
-    val.try_method("from_coefficients",
-                   _known(features, part, train.coefficients[fit], train.lam))
-    val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
-                                    train.dictionary))
-    for roughness in GRIDS["full"]["roughness"]:
-        fitted = _full(features, part, config, train.lam, roughness)
-        ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
-                for ridge in GRIDS["full"]["fit_ridge"]}
-        for em in refinements(roughness):
-            val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
-                                            em["em_roughness"]),
-                           fixed={"roughness": roughness, **em})
+    parts = {r: s[fit] for r, s in stats.items()}
+    for method in ("flat", "flat_roughness"):
+        for r in parts:
+            val.try_method(method, position_noise=r)
+    val.try_method("behavior_cloning")
+    for r, part in parts.items():
+        val.try_method("from_coefficients",
+                       _known(features, part, train.coefficients[fit], train.lam),
+                       position_noise=r)
+    for r, part in parts.items():
+        val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
+                                        train.dictionary), position_noise=r)
+    for r, part in parts.items():
+        for roughness in GRIDS["full"]["roughness"]:
+            fitted = _full(features, part, config, train.lam, roughness)
+            ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
+                    for ridge in GRIDS["full"]["fit_ridge"]}
+            for em in refinements(roughness):
+                val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
+                                                em["em_roughness"]),
+                               fixed={"roughness": roughness, **em}, position_noise=r)
     return val
 
 
@@ -119,17 +129,23 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
     fitted = []
     for level_index, noise in enumerate(config.noise_levels):
         positions = observed_train(train, noise, level_index, config.seed)
-        stats = train_stats(train, noise, level_index, config.seed, response, positions)
+        by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions,
+                                   r) for r in config.position_noise}
         say(f"noise {noise:g}: every method's hyperparameters, on {len(split[1])} held-out "
             f"demonstrations")
-        val = _tune(train, features, stats, positions, config, split)
+        val = _tune(train, features, by_model, positions, config, split)
         chosen = {method: val.best(method) for method in val.table}
+        # each cost method is fitted under the noise model it chose
+        stats_of = {method: by_model[params["position_noise"]]
+                    for method, params in chosen.items() if "position_noise" in params}
         say(f"noise {noise:g}: dictionary from coefficients (4.1)")
-        d_coef, coef_prior = _known(features, stats, train.coefficients, train.lam)
+        d_coef, coef_prior = _known(features, stats_of["from_coefficients"], train.coefficients,
+                                    train.lam)
         first_order = DictionaryFromCoefficients(features, lam=train.lam).fit(
             train_stats(train, noise, level_index, config.seed, (1.0,), positions),
             train.coefficients)
         say(f"noise {noise:g}: full dictionary learner (4.2)")
+        stats = stats_of["full"]
         fitted_full = _polished(features, stats,
                                _full(features, stats, config, train.lam,
                                      chosen["full"]["roughness"]),
@@ -139,8 +155,8 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
                                       chosen["full"]["em_roughness"])
         loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
         priors = {"from_coefficients": coef_prior, "full": full_prior,
-                  "oracle": _known(features, stats, train.coefficients, train.lam,
-                                   train.dictionary)[1]}
+                  "oracle": _known(features, stats_of["oracle"], train.coefficients,
+                                   train.lam, train.dictionary)[1]}
         fitted.append({"from_coefficients": d_coef, "full": d_full,
                        "from_coefficients_first_order": first_order.components_,
                        "priors": priors, "hyperparameters": chosen, "validation": val.table,

@@ -104,8 +104,9 @@ def candidates(method):
 class Validation:
     """The held-out demonstrations of one noise level and the scores of the settings tried.
 
-    ``stats``: their DemoStats as observed; ``positions`` (V, T + 1, S) as observed,
-    ``commands``, ``mask``: for behavior cloning; ``true_betas`` (V, F): the demonstrator's.
+    ``stats``: their DemoStats as observed, one per noise model, ratio r → DemoStats
+    (``Config.position_noise``); ``positions`` (V, T + 1, S) as observed, ``commands``,
+    ``mask``: for behavior cloning; ``true_betas`` (V, F): the demonstrator's.
     """
 
     def __init__(self, features, lam, stats, positions, commands, mask, dt, true_betas,
@@ -123,8 +124,13 @@ class Validation:
         return float(field_error(self.reference,
                                  descent_field(self.features, betas, self.grid, self.lam)).mean())
 
-    def try_method(self, method, model=None, fixed=None):
-        """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness)."""
+    def try_method(self, method, model=None, fixed=None, position_noise=0.0):
+        """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness).
+
+        A cost method infers from the statistics of noise model ``position_noise`` (``model``
+        fitted under the same), and its settings record it; behavior cloning regresses the
+        commands and has none.
+        """
         fixed = fixed or {}
         rows = self.table.setdefault(method, [])
         for params in candidates(method):
@@ -135,8 +141,10 @@ class Validation:
                                     self.dt, params)
                 score = float(field_error(self.reference, cloner.field(self.grid)).mean())
             else:
-                score = self.score_betas(cost_betas(method, self.stats, self.features, params,
-                                                    model, self.coef_ridge))
+                params = {**params, "position_noise": position_noise}
+                score = self.score_betas(cost_betas(method, self.stats[position_noise],
+                                                    self.features, params, model,
+                                                    self.coef_ridge))
             rows.append({"params": params, "score": score})
 
     def best(self, method):

@@ -1,0 +1,55 @@
+"""The noise model every cost method chooses on validation (``--position-noise``, issue 10)."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from ifc_bench.eval.body import Body
+from ifc_bench.eval.config import Config, config_dict
+from ifc_bench.eval.paper import evaluate, fit_models
+from ifc_bench.eval.paper.methods import COST_METHODS
+from ifc_bench.eval.pipeline import record
+from ifc_bench.eval.schema import check_config
+
+
+@pytest.mark.slow  # measured over 5 s (README, Tests)
+def test_each_cost_method_is_fitted_and_evaluated_under_the_noise_model_it_chose():
+    config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
+                                 n_init=1, noise_levels=(0.002,), position_noise=(0.0, 100.0))
+    dataset = record(config)
+    level, = fit_models(dataset, config)
+    alone = {r: fit_models(dataset, dataclasses.replace(config, position_noise=(r,)))[0]
+             for r in config.position_noise}
+    for method in COST_METHODS:
+        rows = level["validation"][method]
+        assert [row["params"]["position_noise"] for row in rows].count(100.0) == len(rows) / 2
+        chosen = level["hyperparameters"][method]
+        assert chosen == min(rows, key=lambda row: row["score"])["params"]
+        # the same setting and score as when that model is the only one offered
+        assert chosen == alone[chosen["position_noise"]]["hyperparameters"][method]
+    assert "position_noise" not in level["hyperparameters"]["behavior_cloning"]
+    np.testing.assert_array_equal(
+        level["full"], alone[level["hyperparameters"]["full"]["position_noise"]]["full"])
+    # Evaluated, each method infers from its own model's statistics of the demonstrations.
+    body = Body.for_dataset(dataset, config.n_steps)
+    both = evaluate(dataset, [level], body, config)[0][0]["experiment_4_2"]
+    for method in COST_METHODS:
+        r = level["hyperparameters"][method]["position_noise"]
+        single = evaluate(dataset, [alone[r]], body,
+                          dataclasses.replace(config, position_noise=(r,)))[0][0]
+        assert (both[method]["policy_field"]
+                == single["experiment_4_2"][method]["policy_field"]), method
+
+
+def test_the_noise_models_are_stored_and_old_configurations_still_load():
+    config = dataclasses.replace(Config(), position_noise=(0.0, 10.0))
+    stored = json.loads(json.dumps(config_dict(config)))
+    assert stored["position_noise"] == [0.0, 10.0]
+    assert check_config("results.json", "config", stored) == config
+    del stored["position_noise"]                     # written before the option existed
+    assert check_config("results.json", "config", stored).position_noise == (0.0,)
+    for bad, needle in (([], "at least one noise model"), ([-1.0], "position_noise[0]")):
+        with pytest.raises(Exception, match=needle.replace("[", r"\[")):
+            check_config("results.json", "config", {**stored, "position_noise": bad})
