@@ -167,7 +167,7 @@ def _cluster_options(parser, what, otherwise=""):
 
 
 def _config_options(parser, fits=False):
-    if fits:
+    if fits:  # reproduce, fit, and evaluate, whose --models must have been fitted with it
         parser.add_argument("--position-noise", type=_noise_ratios, metavar="R0,R1,...",
                             help="noise models each cost method chooses from on validation, "
                                  "ratios r of differenced position noise's generalized least "
@@ -282,7 +282,7 @@ def build_parser(version="unknown"):
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="the folder for results.json, samples.npz and the reports "
                         "(default ./results)")
-    _config_options(p)
+    _config_options(p, fits=True)
     p = sub.add_parser("lasa", help="the LASA handwriting set: real demonstrations, shared "
                                     "primitives, leave one shape out (needs the 'lasa' extra)")
     _results_folder_options(p, "results-lasa")

@@ -53,3 +53,24 @@ def test_the_noise_models_are_stored_and_old_configurations_still_load():
     for bad, needle in (([], "at least one noise model"), ([-1.0], "position_noise[0]")):
         with pytest.raises(Exception, match=needle.replace("[", r"\[")):
             check_config("results.json", "config", {**stored, "position_noise": bad})
+
+
+@pytest.mark.slow  # measured over 5 s (README, Tests)
+def test_fit_then_evaluate_take_the_same_noise_models(tmp_path, capsys):
+    from ifc_bench.eval import cli
+    demos, models, out = tmp_path / "demos.npz", tmp_path / "models.npz", tmp_path / "results"
+    common = ["--quick", "--noise", "0.002"]
+    assert cli.main(["record", *common, "--out", str(demos)]) == 0
+    assert cli.main(["fit", *common, "--dataset", str(demos), "--out", str(models),
+                     "--position-noise", "0,100"]) == 0
+    evaluate = ["evaluate", *common, "--dataset", str(demos), "--models", str(models),
+                "--out", str(out)]
+    capsys.readouterr()
+    assert cli.main(evaluate) == 2                   # the models were fitted with two models
+    assert "fitted with another configuration" in capsys.readouterr().err
+    assert not out.exists()
+    assert cli.main([*evaluate, "--position-noise", "0,100"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["config"]["position_noise"] == [0.0, 100.0]
+    chosen = results["levels"][0]["experiment_4_2"]["hyperparameters"]
+    assert {chosen[m]["position_noise"] for m in COST_METHODS} <= {0.0, 100.0}
