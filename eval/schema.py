@@ -240,6 +240,8 @@ def check_config(path, field, value) -> Config:
         raise fail(path, f"{field}.position_noise", "at least one noise model", "[]")
     for i, ratio in enumerate(ratios):
         NOISE_RATIO.check(path, f"{field}.position_noise[{i}]", ratio)
+    if len(set(ratios)) != len(ratios):
+        raise fail(path, f"{field}.position_noise", "distinct ratios", f"{ratios}")
     if value["n_components"] > value["n_train"]:
         raise fail(path, f"{field}.n_components", f"K <= n_train = {value['n_train']}",
                    f"{value['n_components']}")

@@ -50,7 +50,8 @@ def test_the_noise_models_are_stored_and_old_configurations_still_load():
     assert check_config("results.json", "config", stored) == config
     del stored["position_noise"]                     # written before the option existed
     assert check_config("results.json", "config", stored).position_noise == (0.0,)
-    for bad, needle in (([], "at least one noise model"), ([-1.0], "position_noise[0]")):
+    for bad, needle in (([], "at least one noise model"), ([-1.0], "position_noise[0]"),
+                        ([10.0, 10.0], "distinct ratios")):
         with pytest.raises(Exception, match=needle.replace("[", r"\[")):
             check_config("results.json", "config", {**stored, "position_noise": bad})
 
