@@ -72,9 +72,9 @@ def _field_int(name, field):
     return _int_in(name, CONFIG_FIELDS[field].low, CONFIG_FIELDS[field].high)
 
 
-def _numbers(option, rule, what, distinct=False):
-    """A parser of comma-separated numbers in ``rule``'s range, named ``what``; no repeats if
-    ``distinct``."""
+def _numbers(option, rule, name, unit="", distinct=False):
+    """A parser of comma-separated numbers in ``rule``'s range, called ``name`` (in ``unit``)
+    in its errors; no repeats if ``distinct``."""
     def parse(text):
         try:
             values = tuple(float(part) for part in text.split(","))
@@ -83,17 +83,17 @@ def _numbers(option, rule, what, distinct=False):
                 f"{option}: expected comma-separated numbers, got {text!r}") from None
         if not all(math.isfinite(v) and rule.low <= v <= rule.high for v in values):
             raise argparse.ArgumentTypeError(
-                f"{option}: expected {what[0]} in [{rule.low:g}, {rule.high:g}]{what[1]}, "
+                f"{option}: expected {name} in [{rule.low:g}, {rule.high:g}]{unit}, "
                 f"got {text!r}")
         if distinct and len(set(values)) != len(values):
             raise argparse.ArgumentTypeError(
-                f"{option}: expected distinct {what[0]}, got {text!r}")
+                f"{option}: expected distinct {name}, got {text!r}")
         return values
     return parse
 
 
-_noise_levels = _numbers("--noise", NOISE_LEVEL, ("levels", " (state units)"))
-_noise_ratios = _numbers("--position-noise", NOISE_RATIO, ("ratios", ""), distinct=True)
+_noise_levels = _numbers("--noise", NOISE_LEVEL, "levels", " (state units)")
+_noise_ratios = _numbers("--position-noise", NOISE_RATIO, "ratios", distinct=True)
 
 
 def _field_ints(name, field):

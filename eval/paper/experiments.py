@@ -76,12 +76,6 @@ def experiment_4_1(train: DemoDataset, models, p: Protocol, body, samples: Sampl
     return out
 
 
-def _noise_model(params):
-    """The noise model's ratio r a cost method chose (0, least squares, in models written
-    before the choice existed)."""
-    return params.get("position_noise", 0.0)
-
-
 def _inferred_betas(stats, features, models, true_dictionary, config: Config):
     """Each cost-based method's β for the demonstrations, tuned (``methods``): method → (M, F).
 
@@ -97,8 +91,8 @@ def _inferred_betas(stats, features, models, true_dictionary, config: Config):
         if method in dictionaries:
             model = (dictionaries[method], models["priors"][method])
         params = models["hyperparameters"][method]
-        out[method] = cost_betas(method, stats[_noise_model(params)], features, params, model,
-                                 config.coef_ridge)
+        out[method] = cost_betas(method, stats[params["position_noise"]], features, params,
+                                 model, config.coef_ridge)
     return out
 
 
@@ -114,7 +108,8 @@ def experiment_4_2(train: DemoDataset, models, p: Protocol, body, samples: Sampl
                         streams.generator(config.seed, streams.DEMO_NOISE, level))
     stats = {r: demo_stats(None, features, train.lam, positions=demo_seen, mask=demo.mask,
                            dt=demo.dt, response=response_of(train), position_noise=r)
-             for r in sorted({_noise_model(models["hyperparameters"][m]) for m in COST_METHODS})}
+             for r in sorted({models["hyperparameters"][m]["position_noise"]
+                              for m in COST_METHODS})}
     betas = _inferred_betas(stats, features, models, train.dictionary, config)
     cloner = fit_cloner(features, demo_seen, demo.commands, demo.mask, demo.dt,
                         models["hyperparameters"]["behavior_cloning"])

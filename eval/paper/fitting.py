@@ -92,10 +92,8 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
         val.try_method("from_coefficients",
                        _known(features, part, train.coefficients[fit], train.lam),
                        position_noise=r)
-    for r, part in parts.items():
         val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
                                         train.dictionary), position_noise=r)
-    for r, part in parts.items():
         for roughness in GRIDS["full"]["roughness"]:
             fitted = _full(features, part, config, train.lam, roughness)
             ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
