@@ -141,8 +141,8 @@ class CellsFailed(Exception):
 def _sweep_grid(args):
     """The sweep's Grid: a preset around the options' sizes, or the product of the axes."""
     sizes = dict(QUICK) if args.quick else {}
-    if args.n_test is not None:
-        sizes["n_test"] = args.n_test
+    sizes.update({field: getattr(args, field) for field in ("n_test", "position_noise")
+                  if getattr(args, field) is not None})
     base = Config(**sizes)
     if args.preset is not None:
         given = [o for o, v in (("--seeds", args.seeds), ("--noise", args.noise),
@@ -157,7 +157,8 @@ def _sweep_grid(args):
                             args.n_train or (base.n_train,), args.n_steps or (base.n_steps,),
                             args.n_components or (base.n_components,),
                             bodies=args.body or (DEFAULT_BODY,), n_test=base.n_test,
-                            n_new_starts=base.n_new_starts, n_init=base.n_init)
+                            n_new_starts=base.n_new_starts, n_init=base.n_init,
+                            position_noise=base.position_noise)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 

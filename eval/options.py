@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from ifc_bench.envs.bodies import BODIES
-
 from .beyond import SECTIONS
 from .config import QUICK
+from .option_values import (body_name, body_names, field_int, field_ints, int_in, noise_levels,
+                            noise_ratios, scheduler_address, seed_list)
 from .sweep.presets import PRESETS
-from .schema import CONFIG_FIELDS, NOISE_LEVEL, NOISE_RATIO
 
 __all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
 
@@ -54,67 +52,6 @@ def check_option_order(argv, parser):
                              f"first")
 
 
-def _int_in(name, low, high=None):
-    def parse(text):
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: expected an integer, got {text!r}") from None
-        if value < low or (high is not None and value > high):
-            bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
-            raise argparse.ArgumentTypeError(f"{name}: expected {bounds}, got {value}")
-        return value
-    return parse
-
-
-def _field_int(name, field):
-    """The parser of option ``name``: an int in Config ``field``'s range (``schema``)."""
-    return _int_in(name, CONFIG_FIELDS[field].low, CONFIG_FIELDS[field].high)
-
-
-def _numbers(option, rule, name, unit="", distinct=False):
-    """A parser of comma-separated numbers in ``rule``'s range, called ``name`` (in ``unit``)
-    in its errors; no repeats if ``distinct``."""
-    def parse(text):
-        try:
-            values = tuple(float(part) for part in text.split(","))
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{option}: expected comma-separated numbers, got {text!r}") from None
-        if not all(math.isfinite(v) and rule.low <= v <= rule.high for v in values):
-            raise argparse.ArgumentTypeError(
-                f"{option}: expected {name} in [{rule.low:g}, {rule.high:g}]{unit}, "
-                f"got {text!r}")
-        if distinct and len(set(values)) != len(values):
-            raise argparse.ArgumentTypeError(
-                f"{option}: expected distinct {name}, got {text!r}")
-        return values
-    return parse
-
-
-_noise_levels = _numbers("--noise", NOISE_LEVEL, "levels", " (state units)")
-_noise_ratios = _numbers("--position-noise", NOISE_RATIO, "ratios", distinct=True)
-
-
-def _field_ints(name, field):
-    """The parser of a comma-separated list of ints, each in Config ``field``'s range."""
-    one = _field_int(name, field)
-    return lambda text: tuple(one(part) for part in text.split(","))
-
-
-def _seeds(text):
-    """'0-9', '0,3,5' or '0-4,7' → the seeds, in order, each once."""
-    one, seeds = _field_int("--seeds", "seed"), []
-    for part in text.split(","):
-        low, dash, high = part.partition("-")
-        values = range(one(low), one(high) + 1) if dash else [one(low)]
-        if dash and not len(values):
-            raise argparse.ArgumentTypeError(f"--seeds: expected a range FIRST-LAST with FIRST "
-                                             f"<= LAST, got {part!r}")
-        seeds += [v for v in values if v not in seeds]
-    return tuple(seeds)
-
-
 def _sweep_options(parser):
     parser.add_argument("--out", type=Path, default=Path("sweep"),
                         help="the sweep folder (default ./sweep); an interrupted sweep's "
@@ -122,73 +59,62 @@ def _sweep_options(parser):
     parser.add_argument("--preset", choices=sorted(PRESETS),
                         help="a named grid instead of the axes: robustness (noise, N and T "
                              "curves, 3 seeds; --body picks its bodies)")
-    parser.add_argument("--seeds", type=_seeds, metavar="S", help="seeds, e.g. 0-9 or 0,3,5 "
+    parser.add_argument("--seeds", type=seed_list, metavar="S", help="seeds, e.g. 0-9 or 0,3,5 "
                         "(default 0); each records its own demonstrations and tasks")
-    parser.add_argument("--body", type=_body_names, metavar="BODY,...",
+    parser.add_argument("--body", type=body_names, metavar="BODY,...",
                         help="bodies, one cell each: slider (default), arm, or slider,arm")
-    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
+    parser.add_argument("--noise", type=noise_levels, metavar="S0,S1,...",
                         help="noise levels, one cell each (default 0,0.0005,0.002)")
     for option, field, metavar, default in (("--n-train", "n_train", "N", 200),
                                             ("--n-steps", "n_steps", "T", 100),
                                             ("--n-components", "n_components", "K", 6)):
-        parser.add_argument(option, type=_field_ints(option, field), metavar=f"{metavar},...",
+        parser.add_argument(option, type=field_ints(option, field), metavar=f"{metavar},...",
                             help=f"values of {metavar} (default {default})")
-    parser.add_argument("--n-test", type=_field_int("--n-test", "n_test"), metavar="M",
+    parser.add_argument("--n-test", type=field_int("--n-test", "n_test"), metavar="M",
                         help="evaluation tasks per cell (default 100)")
     parser.add_argument("--quick", action="store_true",
                         help="the reduced sizes of 'reproduce --quick' in every cell")
+    _position_noise_option(parser, " in every cell")
     _cluster_options(parser, "its cells")
-
-
-SCHEMES = ("tcp", "tls", "ucx", "ws", "wss")
-"""The dask transports a scheduler's address may name."""
-
-
-def _scheduler_address(text):
-    """'tcp://HOST:PORT' (or another of ``SCHEMES``): checked for form, not reached yet."""
-    scheme, sep, rest = text.partition("://")
-    host, colon, port = rest.rpartition(":")
-    if not (sep and scheme in SCHEMES and colon and host and not any(c.isspace() for c in text)
-            and port.isascii() and port.isdigit() and 1 <= int(port) <= 65535):
-        raise argparse.ArgumentTypeError(
-            f"--scheduler: expected a dask scheduler's address SCHEME://HOST:PORT, SCHEME one "
-            f"of {', '.join(SCHEMES)}, PORT in [1, 65535], got {text!r}")
-    return text
 
 
 def _cluster_options(parser, what, otherwise=""):
     """--scheduler and --workers: where the dask workers that compute ``what`` are."""
-    parser.add_argument("--scheduler", type=_scheduler_address, metavar="tcp://HOST:PORT",
+    parser.add_argument("--scheduler", type=scheduler_address, metavar="tcp://HOST:PORT",
                         help=f"a running dask scheduler to compute {what} (default "
                              f"$DASK_SCHEDULER_ADDRESS, else a local cluster of one worker "
                              f"process per core{otherwise})")
-    parser.add_argument("--workers", type=_int_in("--workers", 1, 1024), metavar="W",
+    parser.add_argument("--workers", type=int_in("--workers", 1, 1024), metavar="W",
                         help="workers of the local cluster (default: one per core)")
+
+
+def _position_noise_option(parser, where=""):
+    parser.add_argument("--position-noise", type=noise_ratios, metavar="R0,R1,...",
+                        help=f"noise models each cost method chooses from on validation{where}, "
+                             "ratios r of differenced position noise's generalized least "
+                             "squares, e.g. 0,10,100 (default 0: least squares)")
 
 
 def _config_options(parser, fits=False):
     if fits:  # reproduce, fit, and evaluate, whose --models must have been fitted with it
-        parser.add_argument("--position-noise", type=_noise_ratios, metavar="R0,R1,...",
-                            help="noise models each cost method chooses from on validation, "
-                                 "ratios r of differenced position noise's generalized least "
-                                 "squares, e.g. 0,10,100 (default 0: least squares)")
-    parser.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
+        _position_noise_option(parser)
+    parser.add_argument("--seed", type=field_int("--seed", "seed"), default=0,
                         help="random seed (default 0); the same seed gives the same numbers")
     parser.add_argument("--quick", action="store_true",
                         help=f"a reduced run for tests and smoke checks ({QUICK['n_train']} "
                              f"demonstrations of {QUICK['n_steps']} steps, {QUICK['n_test']} "
                              f"tasks)")
-    parser.add_argument("--n-train", type=_field_int("--n-train", "n_train"), metavar="N",
+    parser.add_argument("--n-train", type=field_int("--n-train", "n_train"), metavar="N",
                         help="training demonstrations (default 200)")
-    parser.add_argument("--n-test", type=_field_int("--n-test", "n_test"), metavar="M",
+    parser.add_argument("--n-test", type=field_int("--n-test", "n_test"), metavar="M",
                         help="evaluation tasks (default 100)")
-    parser.add_argument("--n-steps", type=_field_int("--n-steps", "n_steps"), metavar="T",
+    parser.add_argument("--n-steps", type=field_int("--n-steps", "n_steps"), metavar="T",
                         help="control steps per trajectory (default 100)")
-    parser.add_argument("--n-components", type=_field_int("--n-components", "n_components"),
+    parser.add_argument("--n-components", type=field_int("--n-components", "n_components"),
                         metavar="K",
                         help="primitives the learners look for (default: the "
                              "demonstrator's K, 6 for the default dictionary)")
-    parser.add_argument("--noise", type=_noise_levels, metavar="S0,S1,...",
+    parser.add_argument("--noise", type=noise_levels, metavar="S0,S1,...",
                         help="observation noise levels, state units (default 0,0.0005,0.002)")
 
 
@@ -199,23 +125,8 @@ def _dictionary_option(parser):
                              "if its speeds exceed the actuators' range")
 
 
-def _body_name(text):
-    if text not in BODIES:
-        raise argparse.ArgumentTypeError(f"--body: expected one of {', '.join(sorted(BODIES))}, "
-                                         f"got {text!r}")
-    return text
-
-
-def _body_names(text):
-    """'slider,arm' → the bodies, in order; each named once."""
-    names = tuple(_body_name(part) for part in text.split(","))
-    if len(set(names)) != len(names):
-        raise argparse.ArgumentTypeError(f"--body: expected distinct bodies, got {text!r}")
-    return names
-
-
 def _body_option(parser):
-    parser.add_argument("--body", type=_body_name, default="slider", metavar="BODY",
+    parser.add_argument("--body", type=body_name, default="slider", metavar="BODY",
                         help="the MuJoCo body: slider (default, ifc/Slider-v0) or arm "
                              "(ifc/Arm-v0, the tasks on its hand)")
 
@@ -286,7 +197,7 @@ def build_parser(version="unknown"):
     p = sub.add_parser("lasa", help="the LASA handwriting set: real demonstrations, shared "
                                     "primitives, leave one shape out (needs the 'lasa' extra)")
     _results_folder_options(p, "results-lasa")
-    p.add_argument("--seed", type=_field_int("--seed", "seed"), default=0,
+    p.add_argument("--seed", type=field_int("--seed", "seed"), default=0,
                    help="random seed (default 0); the same seed gives the same results.json")
     p.add_argument("--quick", action="store_true", help="four shapes, K in {2, 3}: for tests")
     _cluster_options(p, "the held-out shapes", "; without dask installed, in-process")
@@ -308,7 +219,7 @@ def build_parser(version="unknown"):
         p = sub.add_parser(name, help=help_text)
         p.add_argument("--results", type=Path, default=Path("results"),
                        help="a reproduction's directory (default ./results)")
-    p.add_argument("--max-videos", type=_int_in("--max-videos", 1, 64), default=8,
+    p.add_argument("--max-videos", type=int_in("--max-videos", 1, 64), default=8,
                    help="videos at most (default 8)")
     parser.commands = list(sub.choices)
     # Every subcommand's option strings (argparse lists actions only in _actions).

@@ -20,7 +20,9 @@ distributed = pytest.importorskip("distributed")
 
 from ifc_bench.eval.files import write_json_atomic  # noqa: E402
 from ifc_bench.eval.output import OutputError  # noqa: E402
-from ifc_bench.eval.sweep import Cell, Grid, SweepFolder, compute_cell, product_grid  # noqa: E402
+from ifc_bench.eval.sweep import (Cell, Grid, SweepFolder, aggregate, compute_cell,  # noqa: E402
+                                  product_grid)
+from ifc_bench.eval.sweep.report import report_section  # noqa: E402
 from ifc_bench.eval.sweep.engine import ONE_THREAD, run_cells  # noqa: E402
 from ifc_bench.eval.sweep.run import run_sweep  # noqa: E402
 
@@ -303,6 +305,51 @@ def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
     assert resumed.missing() == [] and list(resumed.done()) == [g.cells[0].key]
 
 
+def test_a_folder_from_before_the_noise_models_resumes(tmp_path):
+    """A sweep folder written before ``--position-noise`` (no "position_noise" in grid.json
+    or in the cells' records) ran least squares, the default: resumed with nothing to
+    compute. A grid with other noise models is another grid."""
+    g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
+    folder = SweepFolder(tmp_path / "s", g)
+    record = {"schema": "ifc-bench sweep cell 1", "cell": g.cells[0].as_dict(),
+              "result": {"field_error": {}}}
+    old_grid = g.as_dict()
+    for entry in (record["cell"], *old_grid["cells"]):
+        del entry["position_noise"]
+    write_json_atomic(tmp_path / "s" / "grid.json", old_grid)
+    write_json_atomic(folder.cell_path(g.cells[0].key), record)
+    resumed = SweepFolder(tmp_path / "s", g)
+    assert resumed.missing() == [] and list(resumed.done()) == [g.cells[0].key]
+    other = product_grid((0,), (0.0,), (20,), (30,), (6,), position_noise=(0.0, 100.0), **TINY)
+    with pytest.raises(OutputError, match="another grid's sweep"):
+        SweepFolder(tmp_path / "s", other)
+
+
+@pytest.mark.slow  # a cell's fit and evaluation: over 5 s idle
+def test_a_cell_chooses_among_its_noise_models():
+    """A cell with ``position_noise`` runs its Config's noise models: every cost method
+    records the ratio it chose, from the cell's list; behavior cloning has none."""
+    cell = Cell(seed=0, noise=0.0005, n_train=20, n_steps=30, n_components=6,
+                position_noise=(0.0, 100.0), **TINY)
+    assert cell.config().position_noise == (0.0, 100.0)
+    outcome = compute_cell(cell)
+    assert outcome["ok"], outcome.get("traceback")
+    record = outcome["record"]
+    assert record["cell"]["position_noise"] == [0.0, 100.0]
+    assert record["config"]["position_noise"] == [0.0, 100.0]
+    chosen = record["result"]["hyperparameters"]
+    assert "position_noise" not in chosen["behavior_cloning"]
+    assert {m: chosen[m]["position_noise"] in (0.0, 100.0) for m in chosen
+            if m != "behavior_cloning"} == dict.fromkeys(
+                ("flat", "flat_roughness", "from_coefficients", "full", "oracle"), True)
+    grid_ = Grid((cell,), {"body": "slider", "noise": 0.0005, "n_train": 20, "n_steps": 30,
+                           "n_components": 6})
+    sweep = aggregate(grid_, {cell.key: record})
+    assert sweep["position_noise"] == [0.0, 100.0]
+    assert "chose its noise model on validation among r = 0, 100" in report_section(sweep)
+    assert "noise model" not in report_section({**sweep, "position_noise": [0.0]})
+
+
 def test_a_cell_names_an_unknown_body():
     with pytest.raises(ValueError, match=r"body: expected one of \['arm', 'slider'\], got 'hand'"):
         Cell(seed=0, noise=0.0, n_train=20, n_steps=30, n_components=6, body="hand")
@@ -375,6 +422,7 @@ def test_reproduce_never_imports_dask(tmp_path):
      "expected none of --seeds with it"),
     (["--body", "arm,arm"], "--body: expected distinct bodies, got 'arm,arm'"),
     (["--body", "slider,hand"], "--body: expected one of arm, slider, got 'hand'"),
+    (["--position-noise", "0,10,0"], "--position-noise: expected distinct ratios, got '0,10,0'"),
 ])
 def test_bad_options_are_one_line(argv, message, tmp_path):
     result = subprocess.run([str(EXE), "sweep", *argv, "--out", str(tmp_path / "s")],

@@ -44,8 +44,9 @@ def aggregate(grid: Grid, records: dict, failed=()) -> dict:
             entry[metric] = {m: _band([r[metric][m] for r in results])
                              for m in (*METHODS, STAND_STILL)}
         out_groups.append(entry)
+    ratios = grid.cells[0].as_dict()["position_noise"] if grid.cells else [0.0]
     return finite_json({"schema": SWEEP_SCHEMA, "preset": grid.preset, "base": grid.base,
-                        "curves": grid.as_dict()["curves"],
+                        "curves": grid.as_dict()["curves"], "position_noise": ratios,
                         "axes": grid.axis_values(), "n_cells": len(grid.cells),
                         "n_completed": len(records), "failed": sorted(failed),
                         "methods": [*METHODS, STAND_STILL], "groups": out_groups})

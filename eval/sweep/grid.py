@@ -31,12 +31,15 @@ class Cell:
     n_test: int = Config.n_test
     n_new_starts: int = Config.n_new_starts
     n_init: int = Config.n_init
+    position_noise: tuple = Config.position_noise
+    """The noise models the cost methods choose from (``Config.position_noise``)."""
 
     def config(self) -> Config:
         """The reproduction's Config this cell runs (one noise level)."""
         return Config(seed=self.seed, noise_levels=(float(self.noise),), n_train=self.n_train,
                       n_steps=self.n_steps, n_components=self.n_components, n_test=self.n_test,
-                      n_new_starts=self.n_new_starts, n_init=self.n_init)
+                      n_new_starts=self.n_new_starts, n_init=self.n_init,
+                      position_noise=tuple(float(r) for r in self.position_noise))
 
     def __post_init__(self):
         if self.body not in BODIES:
@@ -55,12 +58,14 @@ class Cell:
         return tuple(getattr(self, axis) for axis in AXES if axis != "seed")
 
     def as_dict(self) -> dict:
-        return {**dataclasses.asdict(self), "noise": float(self.noise)}
+        return {**dataclasses.asdict(self), "noise": float(self.noise),
+                "position_noise": [float(r) for r in self.position_noise]}
 
     @staticmethod
     def stored(record: dict) -> dict:
-        """A cell's dict as stored: one written before bodies were an axis is the slider's."""
-        return {"body": DEFAULT_BODY, **record}
+        """A cell's dict as stored: one written before bodies were an axis is the slider's,
+        one written before noise models were a setting used least squares."""
+        return {"body": DEFAULT_BODY, "position_noise": list(Config.position_noise), **record}
 
 
 def stored_grid(record: dict) -> dict:

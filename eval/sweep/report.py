@@ -69,6 +69,14 @@ def _fmt(band):
     return f"{band['mean']:.3g} [{band['ci95'][0]:.3g}, {band['ci95'][1]:.3g}]"
 
 
+def _noise_models(sweep):
+    ratios = sweep.get("position_noise", [0.0])          # absent before --position-noise
+    if list(ratios) == [0.0]:
+        return ""
+    return (" Each cost method chose its noise model on validation among r = "
+            + ", ".join(f"{r:g}" for r in ratios) + " (``ifc.demo_stats``).")
+
+
 def report_section(sweep) -> str:
     """The report's sweep section, markdown: per group, each method's mean over seeds and its
     95% t-interval, for both metrics."""
@@ -77,7 +85,7 @@ def report_section(sweep) -> str:
              + (f"; failed: {', '.join(sweep['failed'])} (tracebacks in failed/)"
                 if sweep["failed"] else "") + f". Preset: {sweep['preset'] or 'none'}. Each "
              "value is the mean over seeds of a cell's mean over its test tasks, with the 95% "
-             "t-interval across seeds.", "", f"![sweep]({FIGURE})", ""]
+             "t-interval across seeds." + _noise_models(sweep), "", f"![sweep]({FIGURE})", ""]
     for metric in METRICS:
         lines += [f"### {_METRIC_LABELS[metric]}", "",
                   "| body | σ | N | T | K | seeds | " + " | ".join(sweep["methods"]) + " |",
