@@ -75,3 +75,14 @@ def test_fit_then_evaluate_take_the_same_noise_models(tmp_path, capsys):
     assert results["config"]["position_noise"] == [0.0, 100.0]
     chosen = results["levels"][0]["experiment_4_2"]["hyperparameters"]
     assert {chosen[m]["position_noise"] for m in COST_METHODS} <= {0.0, 100.0}
+    # the report names each cost method's choice, as it does where there is none to make
+    report = (out / "report.md").read_text()
+    assert report.count("position noise ") == len(COST_METHODS)
+
+
+@pytest.mark.slow  # the shared --quick reproduction
+def test_a_default_report_does_not_name_the_one_noise_model(quick_results):
+    """With least squares alone there is no choice, and the report's hyperparameter table
+    does not repeat "position noise 0" in every row."""
+    report = (quick_results / "report.md").read_text()
+    assert "chosen on the validation split" in report and "position noise" not in report

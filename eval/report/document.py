@@ -23,13 +23,17 @@ _METHOD_NAMES = {"flat": "flat imitator", "flat_roughness": "flat imitator + rou
 def _chosen(exp42):
     """The hyperparameters table of one level: method, chosen setting, its validation score."""
     rows = []
+    # the noise model is named only where validation had more than least squares to choose from
+    models = {row["params"].get("position_noise", 0.0) for method in METHODS
+              for row in exp42["validation"][method]}
     for method in METHODS:
         chosen = exp42["hyperparameters"][method]
         tried = exp42["validation"][method]
         score = min(row["score"] for row in tried)
         rows.append([_METHOD_NAMES[method],
                      ", ".join(f"{name.replace('_', ' ')} {value:g}"
-                               for name, value in chosen.items()),
+                               for name, value in chosen.items()
+                               if name != "position_noise" or models != {0.0}),
                      f"{_fmt(score)} (of {len(tried)} settings)"])
     return ("table", ["method", "chosen on the validation split", "validation field error"],
             rows)
