@@ -20,8 +20,8 @@ from pathlib import Path
 
 from .config import Config
 
-__all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "estimate_bytes",
-           "available_bytes", "memory_refusal", "format_bytes"]
+__all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "WORKER_BASE",
+           "estimate_bytes", "available_bytes", "memory_refusal", "format_bytes", "fit_workers"]
 
 BASE = 200 * 2**20
 """The interpreter, numpy, scipy, MuJoCo, matplotlib and a run's small arrays, in bytes."""
@@ -29,6 +29,12 @@ PER_TRAIN_TRANSITION = 1_400
 """Bytes per training transition (N × T): J(q) (F × S = 50 floats) and its copies."""
 PER_TEST_TRANSITION = 1_400
 """Bytes per transition of 4.2's demonstrations (M × T), as the training ones."""
+
+
+WORKER_BASE = 130 * 2**20
+"""A fitting process's interpreter and libraries, in bytes: spawned to fit one noise level
+(``paper.fit_models(workers=...)``), it peaked at 132 MB at the ``--quick`` sizes and at
+355 MB at N = T = 400 (``ru_maxrss`` of the children), its base and N × T's design."""
 
 
 def estimate_bytes(config: Config) -> int:
@@ -92,3 +98,16 @@ def memory_refusal(config: Config, available=None):
             f"the run needs about {format_bytes(need)} of memory (estimated from N × T and "
             f"M × T), and {format_bytes(available)} is available; "
             f"expected a smaller --n-train, --n-steps or --n-test")
+
+
+def fit_workers(config: Config, cores, available=None) -> int:
+    """How many processes to fit ``config``'s noise levels in: the most, up to ``cores`` and
+    to the number of levels, whose estimate (the run's, plus ``WORKER_BASE`` and the design
+    of N × T transitions per process) fits the ``available`` bytes; 1 if none does."""
+    available = available_bytes() if available is None else available
+    for workers in range(min(cores, len(config.noise_levels)), 1, -1):
+        need = estimate_bytes(config) + workers * (
+            WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps)
+        if available is None or need <= available:
+            return workers
+    return 1

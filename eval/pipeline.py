@@ -14,8 +14,10 @@ from .config import Config, config_dict
 from .dataset import DemoDataset
 from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
+from .memory import fit_workers
 from .paper import PAPER, evaluate, fit_models, samples_header
 from .primitives import sample_mixtures
+from .processes import usable_cores
 from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
 
 __all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
@@ -65,8 +67,10 @@ def record(config: Config, body=None, demonstrator: DemonstratorDictionary | Non
 
 
 def fit(dataset: DemoDataset, config: Config, progress=None):
-    """Fit the learners at every noise level; returns the list ``fit_models`` gives."""
-    return fit_models(dataset, config, progress)
+    """Fit the learners at every noise level, the levels in parallel on this machine's cores
+    as its memory allows (``memory.fit_workers``); returns the list ``fit_models`` gives,
+    the same bits with any number of processes."""
+    return fit_models(dataset, config, progress, workers=fit_workers(config, usable_cores()))
 
 
 def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, body=None):

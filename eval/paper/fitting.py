@@ -17,6 +17,7 @@ from ifc_bench.ifc.steps import a_step
 from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
+from ..processes import map_in_processes
 from .tuning import GRIDS, Validation, refinements, validation_split
 
 __all__ = ["fit_messages", "fit_models"]
@@ -24,7 +25,7 @@ __all__ = ["fit_messages", "fit_models"]
 
 def fit_messages(config: Config) -> int:
     """How many progress messages ``fit_models`` sends."""
-    return 3 * len(config.noise_levels)
+    return len(_messages(0.0, 0)) * len(config.noise_levels)
 
 
 def _full(features, stats, config: Config, lam, roughness):
@@ -105,7 +106,54 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
     return val
 
 
-def fit_models(train: DemoDataset, config: Config, progress=None):
+def _messages(noise, n_held):
+    """The three progress messages of one noise level's fits, in the order they happen."""
+    return (f"noise {noise:g}: every method's hyperparameters, on {n_held} held-out "
+            f"demonstrations", f"noise {noise:g}: dictionary from coefficients (4.1)",
+            f"noise {noise:g}: full dictionary learner (4.2)")
+
+
+def _fit_level(train: DemoDataset, config: Config, level_index, split, say=None):
+    """``fit_models``'s dict for noise level ``level_index``; ``say`` takes its messages."""
+    say = say or (lambda message: None)
+    noise = config.noise_levels[level_index]
+    messages = _messages(noise, len(split[1]))
+    features = train.make_features()
+    response = response_of(train)
+    positions = observed_train(train, noise, level_index, config.seed)
+    by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions, r)
+                for r in config.position_noise}
+    say(messages[0])
+    val = _tune(train, features, by_model, positions, config, split)
+    chosen = {method: val.best(method) for method in val.table}
+    # each cost method is fitted under the noise model it chose
+    stats_of = {method: by_model[params["position_noise"]]
+                for method, params in chosen.items() if "position_noise" in params}
+    say(messages[1])
+    d_coef, coef_prior = _known(features, stats_of["from_coefficients"], train.coefficients,
+                                train.lam)
+    first_order = DictionaryFromCoefficients(features, lam=train.lam).fit(
+        train_stats(train, noise, level_index, config.seed, (1.0,), positions),
+        train.coefficients)
+    say(messages[2])
+    stats = stats_of["full"]
+    fitted_full = _polished(features, stats,
+                           _full(features, stats, config, train.lam, chosen["full"]["roughness"]),
+                           train.lam, chosen["full"]["fit_ridge"], config)
+    full = fitted_full[2]
+    d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
+                                  chosen["full"]["em_roughness"])
+    loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
+    priors = {"from_coefficients": coef_prior, "full": full_prior,
+              "oracle": _known(features, stats_of["oracle"], train.coefficients,
+                               train.lam, train.dictionary)[1]}
+    return {"from_coefficients": d_coef, "full": d_full,
+            "from_coefficients_first_order": first_order.components_,
+            "priors": priors, "hyperparameters": chosen, "validation": val.table,
+            "loss": loss, "relative_loss": loss / float(stats.yy.sum()), "n_iter": full.n_iter_}
+
+
+def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
     """Choose every method's hyperparameters, then fit the learners, at every noise level.
 
     Returns a list, one dict per noise level, with
@@ -117,47 +165,22 @@ def fit_models(train: DemoDataset, config: Config, progress=None):
       setting tried with its validation score;
     - the full learner's ``loss`` L(D, A*(D)) of eq. 5 at its final D, ``relative_loss``
       (÷ ‖Y‖²) and ``n_iter``, the alternating fit's iterations.
+
+    The levels are independent: with ``workers`` > 1 they are fitted in that many spawned
+    processes (``processes.map_in_processes``), each level's messages sent when it is done.
+    The results are the same bits either way.
     """
     say = progress or (lambda message: None)
-    features = train.make_features()
-    response = response_of(train)
     # the full learner fits K atoms, the 4.1 learner and the oracle the demonstrator's K_demo
     split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
                              min_fit=max(config.n_components, train.dictionary.shape[1]))
+    levels = range(len(config.noise_levels))
+    if workers <= 1 or len(levels) < 2:
+        return [_fit_level(train, config, i, split, say) for i in levels]
     fitted = []
-    for level_index, noise in enumerate(config.noise_levels):
-        positions = observed_train(train, noise, level_index, config.seed)
-        by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions,
-                                   r) for r in config.position_noise}
-        say(f"noise {noise:g}: every method's hyperparameters, on {len(split[1])} held-out "
-            f"demonstrations")
-        val = _tune(train, features, by_model, positions, config, split)
-        chosen = {method: val.best(method) for method in val.table}
-        # each cost method is fitted under the noise model it chose
-        stats_of = {method: by_model[params["position_noise"]]
-                    for method, params in chosen.items() if "position_noise" in params}
-        say(f"noise {noise:g}: dictionary from coefficients (4.1)")
-        d_coef, coef_prior = _known(features, stats_of["from_coefficients"], train.coefficients,
-                                    train.lam)
-        first_order = DictionaryFromCoefficients(features, lam=train.lam).fit(
-            train_stats(train, noise, level_index, config.seed, (1.0,), positions),
-            train.coefficients)
-        say(f"noise {noise:g}: full dictionary learner (4.2)")
-        stats = stats_of["full"]
-        fitted_full = _polished(features, stats,
-                               _full(features, stats, config, train.lam,
-                                     chosen["full"]["roughness"]),
-                               train.lam, chosen["full"]["fit_ridge"], config)
-        full = fitted_full[2]
-        d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
-                                      chosen["full"]["em_roughness"])
-        loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
-        priors = {"from_coefficients": coef_prior, "full": full_prior,
-                  "oracle": _known(features, stats_of["oracle"], train.coefficients,
-                                   train.lam, train.dictionary)[1]}
-        fitted.append({"from_coefficients": d_coef, "full": d_full,
-                       "from_coefficients_first_order": first_order.components_,
-                       "priors": priors, "hyperparameters": chosen, "validation": val.table,
-                       "loss": loss, "relative_loss": loss / float(stats.yy.sum()),
-                       "n_iter": full.n_iter_})
+    for i, level in enumerate(map_in_processes(_fit_level, [(train, config, i, split)
+                                                            for i in levels], workers)):
+        for message in _messages(config.noise_levels[i], len(split[1])):
+            say(message)
+        fitted.append(level)
     return fitted

@@ -74,7 +74,7 @@ def _noise_models(sweep):
     if list(ratios) == [0.0]:
         return ""
     return (" Each cost method chose its noise model on validation among r = "
-            + ", ".join(f"{r:g}" for r in ratios) + " (``ifc.demo_stats``).")
+            + ", ".join(f"{r:g}" for r in ratios) + " (`ifc.demo_stats`).")
 
 
 def report_section(sweep) -> str:

@@ -1,0 +1,101 @@
+"""The noise levels fitted in parallel processes: the same bits, memory-aware, stopped by Ctrl-C."""
+
+import dataclasses
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from ifc_bench.eval.blas import one_blas_thread
+from ifc_bench.eval.config import QUICK, Config
+from ifc_bench.eval.memory import PER_TRAIN_TRANSITION, WORKER_BASE, estimate_bytes, fit_workers
+from ifc_bench.eval.paper import fit_models
+from ifc_bench.eval.pipeline import record
+from ifc_bench.eval.processes import map_in_processes
+
+from conftest import EXE
+
+
+def _leaves(value, path=""):
+    """Every array and number of ``fit_models``' output, by path."""
+    if isinstance(value, dict):
+        for key in sorted(value):
+            yield from _leaves(value[key], f"{path}/{key}")
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            yield from _leaves(item, f"{path}[{i}]")
+    elif dataclasses.is_dataclass(value):
+        yield from _leaves(dataclasses.asdict(value), path)
+    else:
+        yield path, value
+
+
+@pytest.mark.slow  # two fits at the --quick sizes: over 5 s idle
+def test_the_levels_fitted_in_two_processes_are_the_same_bits():
+    config = dataclasses.replace(Config(**QUICK), noise_levels=(0.0, 0.002),
+                                 position_noise=(0.0, 100.0))
+    dataset = record(config)
+    with one_blas_thread():                        # as every command fits, and each process
+        serial = dict(_leaves(fit_models(dataset, config)))
+    messages = []
+    parallel = dict(_leaves(fit_models(dataset, config, messages.append, workers=2)))
+    assert serial.keys() == parallel.keys() and len(serial) > 50
+    for path, value in serial.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(parallel[path], value, err_msg=path)
+        else:
+            assert parallel[path] == value, path
+    assert len(messages) == 6 and messages[0].startswith("noise 0: every method's")
+    assert messages[3].startswith("noise 0.002: every method's")
+
+
+def test_fit_workers_follows_the_cores_the_levels_and_the_memory():
+    config = Config()                                      # three noise levels
+    plenty = 64 * 2**30
+    assert fit_workers(config, cores=2, available=plenty) == 2
+    assert fit_workers(config, cores=16, available=plenty) == 3
+    assert fit_workers(config, cores=1, available=plenty) == 1
+    assert fit_workers(dataclasses.replace(config, noise_levels=(0.0,)), 4, plenty) == 1
+    per_worker = WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps
+    two = estimate_bytes(config) + 2 * per_worker
+    assert fit_workers(config, cores=4, available=two) == 2
+    assert fit_workers(config, cores=4, available=two - 1) == 1
+
+
+def test_the_processes_keep_the_order_and_raise_a_task_error():
+    assert list(map_in_processes(pow, [(2, 10), (3, 2), (5, 1)], workers=2)) == [1024, 9, 5]
+    with pytest.raises(ValueError, match="invalid literal"):
+        list(map_in_processes(int, [("7",), ("seven",)], workers=2))
+
+
+@pytest.mark.slow  # a --quick reproduction interrupted mid-fit
+def test_ctrl_c_while_the_levels_fit_stops_every_process(tmp_path):
+    """Ctrl-C reaches the whole process group, as a terminal sends it: the command says one
+    line, exits 130, leaves no results and no fitting process behind."""
+    out = tmp_path / "r"
+    proc = subprocess.Popen([str(EXE), "reproduce", "--quick", "--no-videos", "--out",
+                             str(out)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    lines = []
+    for line in proc.stderr:                       # the first level is fitted: the rest run
+        lines.append(line)
+        if "every method's hyperparameters" in line:
+            break
+    assert proc.poll() is None, "".join(lines)
+    os.killpg(proc.pid, signal.SIGINT)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=60) == 130
+    assert rest.strip().splitlines()[-1] == "ifc-bench: interrupted; the old results are untouched"
+    assert "Traceback" not in rest
+    assert not out.exists()
+    deadline = time.monotonic() + 10
+    while True:                                    # the group is empty once the workers end
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        assert time.monotonic() < deadline, "fitting processes outlived the command"
+        time.sleep(0.1)
