@@ -14,8 +14,8 @@ import dataclasses
 
 from ..body import Body
 from ..dictionary_file import from_dataset
-from ..paper import METHODS, STAND_STILL, evaluate, fit_models
-from ..pipeline import record
+from ..paper import METHODS, STAND_STILL, evaluate
+from ..pipeline import fit, record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
 from ..stats import t_interval
 
@@ -83,7 +83,7 @@ def run_seeds(base, seeds, known, record_like, body_factory, progress=None):
         say(f"seeds: seed {seed}")
         config = dataclasses.replace(base, seed=seed)
         dataset = record_like(config)
-        levels, _ = evaluate(dataset, fit_models(dataset, config),
+        levels, _ = evaluate(dataset, fit(dataset, config),      # the levels in parallel
                              body_factory(dataset, config.n_steps), config)
         per_seed[seed] = _per_seed(levels)
     out = {"seeds": list(seeds), "per_seed": [per_seed[s] for s in seeds], "levels": []}
