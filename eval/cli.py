@@ -32,6 +32,7 @@ from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
 from .paper import evaluate_messages, fit_messages, load_report_results
+from .processes import ProcessDied
 from .progress import Progress
 from .report import ResultsDir, make_figures, make_videos, write_report
 from .sweep import product_grid
@@ -48,11 +49,10 @@ def _config(args, n_atoms=Config.n_components) -> Config:
     values = dict(QUICK) if args.quick else {}
     values["n_components"] = n_atoms
     for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
-                          ("n_components", "n_components"), ("noise_levels", "noise")):
-        if getattr(args, option) is not None:
+                          ("n_components", "n_components"), ("noise_levels", "noise"),
+                          ("position_noise", "position_noise")):     # not on record
+        if getattr(args, option, None) is not None:
             values[field] = getattr(args, option)
-    if getattr(args, "position_noise", None) is not None:
-        values["position_noise"] = args.position_noise
     config = Config(seed=args.seed, **values)
     # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
     # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.
@@ -302,7 +302,7 @@ def main(argv=None):
             MinariUnavailableError, ClusterUnavailable) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 2
-    except (CellsFailed, HeldOutShapeFailed) as exc:
+    except (CellsFailed, HeldOutShapeFailed, ProcessDied) as exc:
         print(f"ifc-bench: error: {exc}", file=sys.stderr)
         return 1
     except RenderingUnavailableError as exc:

@@ -2,18 +2,25 @@
 
 The processes are spawned, not forked, so none inherits a MuJoCo context or a BLAS thread
 pool; each runs its task with BLAS on one thread, as the parent does (``blas``), so the
-results are the bits the parent would have computed itself.
+results are the bits the parent would have computed itself. Each task has a process of its
+own, so a process that dies (killed for memory, say) is an error here, never a wait.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
+import traceback
 
 from .blas import one_blas_thread
 
-__all__ = ["usable_cores", "map_in_processes"]
+__all__ = ["usable_cores", "map_in_processes", "ProcessDied"]
+
+
+class ProcessDied(RuntimeError):
+    """A task's process ended without a result or an exception (killed, out of memory)."""
 
 
 def usable_cores() -> int:
@@ -24,35 +31,95 @@ def usable_cores() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
-def _ignore_interrupts():
+def _task(tasks, results, function):
     # The parent sees Ctrl-C and terminates the workers; they print nothing of their own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    args = tasks.recv()
+    tasks.close()
+    try:
+        with one_blas_thread():
+            outcome = (True, function(*args))
+    except Exception as exc:                       # raised again in the parent
+        outcome = (False, exc)
+    try:
+        results.send(outcome)
+    except Exception:                              # an exception that does not pickle
+        results.send((False, RuntimeError(traceback.format_exc())))
+    results.close()
 
 
-def _with_one_blas_thread(task):
-    function, args = task
-    with one_blas_thread():
-        return function(*args)
+def _start(context, function, args):
+    """A process running ``function(*args)``, and the end its outcome arrives on.
+
+    The arguments go through a pipe once it runs, not with the process object: CPython
+    writes that to the new process while still holding the pipe's other end, so a process
+    killed before it read a large object would leave this one writing for ever.
+    """
+    task_out, task_in = context.Pipe(duplex=False)
+    result_out, result_in = context.Pipe(duplex=False)
+    process = context.Process(target=_task, daemon=True, args=(task_out, result_in, function))
+    # Started with SIGINT blocked, a mask that fork and exec keep: a Ctrl-C while it imports
+    # prints nothing there, and one here waits until the mask is restored, then is raised.
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        process.start()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    task_out.close()
+    result_in.close()
+    try:
+        task_in.send(args)
+    except OSError:                                # it died first: its sentinel tells
+        pass
+    task_in.close()
+    return process, result_out
 
 
 def map_in_processes(function, arguments, workers):
     """``function(*args)`` for each tuple of ``arguments``, in up to ``workers`` spawned
-    processes; yields the results in the order of ``arguments`` as they are ready.
+    processes at a time; yields the results in the order of ``arguments``.
 
-    A task's exception is raised here. On any exception in the parent, Ctrl-C included, or
-    if the caller stops early, the workers are terminated before it propagates.
+    A task's exception is raised here, and ``ProcessDied`` if its process ends without a
+    result. On any exception in the parent, Ctrl-C included, or if the caller stops early,
+    the running processes are terminated before it propagates.
     """
     arguments = list(arguments)
     context = multiprocessing.get_context("spawn")
-    pool = context.Pool(max(min(workers, len(arguments)), 1), initializer=_ignore_interrupts)
+    running, done, started, given = {}, {}, 0, 0
     try:
-        pending = [pool.apply_async(_with_one_blas_thread, ((function, args),))
-                   for args in arguments]
-        for result in pending:
-            yield result.get()
-        pool.close()
+        while given < len(arguments):
+            while started < len(arguments) and len(running) < max(workers, 1):
+                running[started] = _start(context, function, arguments[started])
+                started += 1
+            multiprocessing.connection.wait(
+                [w for process, receive in running.values() for w in (receive, process.sentinel)])
+            for index, (process, receive) in list(running.items()):
+                if receive.poll():
+                    try:
+                        ok, value = receive.recv()
+                    except EOFError:                 # it died while sending
+                        ok, value = False, None
+                elif process.is_alive():
+                    continue
+                else:
+                    ok, value = False, None
+                process.join()
+                receive.close()
+                del running[index]
+                if not ok:
+                    raise value or ProcessDied(
+                        f"a worker process (task {index + 1} of {len(arguments)}) ended with "
+                        f"exit code {process.exitcode} before its result; if the machine ran "
+                        f"out of memory, run fewer noise levels or smaller sizes")
+                done[index] = value
+            while given in done:
+                yield done.pop(given)
+                given += 1
     except BaseException:
-        pool.terminate()
+        for process, _ in running.values():
+            process.terminate()
         raise
     finally:
-        pool.join()
+        for process, receive in running.values():
+            process.join()
+            receive.close()

@@ -5,6 +5,7 @@ import os
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from ifc_bench.eval.config import QUICK, Config
 from ifc_bench.eval.memory import PER_TRAIN_TRANSITION, WORKER_BASE, estimate_bytes, fit_workers
 from ifc_bench.eval.paper import fit_models
 from ifc_bench.eval.pipeline import record
-from ifc_bench.eval.processes import map_in_processes
+from ifc_bench.eval.processes import ProcessDied, map_in_processes
 
 from conftest import EXE
 
@@ -71,6 +72,27 @@ def test_the_processes_keep_the_order_and_raise_a_task_error():
         list(map_in_processes(int, [("7",), ("seven",)], workers=2))
 
 
+def test_a_process_that_dies_is_an_error_not_a_wait():
+    """A worker killed without a word (as the kernel kills one out of memory) ends the map
+    with ProcessDied naming its exit code; a pool would wait for it for ever."""
+    with pytest.raises(ProcessDied, match="task 1 of 1.*exit code 3"):
+        list(map_in_processes(os._exit, [(3,)], workers=1))
+
+
+def _workers_of(session):
+    """The pids of the spawned worker processes in process group ``session``."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmdline = (stat.parent / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if int(fields[2]) == session and b"spawn_main" in cmdline:
+            found.append(int(stat.parent.name))
+    return found
+
+
 @pytest.mark.slow  # a --quick reproduction interrupted mid-fit
 def test_ctrl_c_while_the_levels_fit_stops_every_process(tmp_path):
     """Ctrl-C reaches the whole process group, as a terminal sends it: the command says one
@@ -78,13 +100,11 @@ def test_ctrl_c_while_the_levels_fit_stops_every_process(tmp_path):
     out = tmp_path / "r"
     proc = subprocess.Popen([str(EXE), "reproduce", "--quick", "--no-videos", "--out",
                              str(out)], stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    lines = []
-    for line in proc.stderr:                       # the first level is fitted: the rest run
-        lines.append(line)
-        if "every method's hyperparameters" in line:
-            break
-    assert proc.poll() is None, "".join(lines)
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    while len(_workers_of(proc.pid)) < 2:          # the levels are being fitted
+        assert proc.poll() is None and time.monotonic() < deadline, "no fitting processes"
+        time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)
     rest = proc.stderr.read()
     assert proc.wait(timeout=60) == 130
@@ -99,3 +119,23 @@ def test_ctrl_c_while_the_levels_fit_stops_every_process(tmp_path):
             break
         assert time.monotonic() < deadline, "fitting processes outlived the command"
         time.sleep(0.1)
+
+
+@pytest.mark.slow  # a --quick reproduction whose fitting process is killed
+def test_a_killed_fitting_process_is_one_line_and_exit_1(tmp_path):
+    """As the kernel kills a process out of memory: the command does not wait for it, says
+    which task died in one line, exits 1 and leaves no results."""
+    out = tmp_path / "r"
+    proc = subprocess.Popen([str(EXE), "reproduce", "--quick", "--no-videos", "--out",
+                             str(out)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not (workers := _workers_of(proc.pid)):
+        assert proc.poll() is None and time.monotonic() < deadline, "no fitting process"
+        time.sleep(0.05)
+    os.kill(workers[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("ifc-bench: error: a worker process (task ") and "exit code -9" in last
+    assert "Traceback" not in err and not out.exists()
