@@ -32,12 +32,16 @@ def state_grid(features: RBFFeatures, resolution=41):
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, features.n_states)
 
 
-def descent_field(features: RBFFeatures, betas, q, lam=1.0):
-    """v_β(q) = −λ J(q)ᵀ β_i (eq. 1, unclipped) for N tasks at G states: (N, G, S)."""
+def descent_field(features: RBFFeatures, betas, q, lam=1.0, jacobian=None):
+    """v_β(q) = −λ J(q)ᵀ β_i (eq. 1, unclipped) for N tasks at G states: (N, G, S).
+
+    ``jacobian``: J(q) (G, F, S) if already computed, for a caller that scores many β's at
+    the same states (it is most of the cost).
+    """
     betas = np.atleast_2d(np.asarray(betas, dtype=float))
     if betas.ndim != 2 or betas.shape[1] != features.n_features:
         raise ValueError(f"betas: expected shape (N, {features.n_features}), got {betas.shape}")
-    jac = features.jacobian(q)                                   # (G, F, S)
+    jac = features.jacobian(q) if jacobian is None else jacobian          # (G, F, S)
     g, f, s = jac.shape
     # one matrix product: einsum's unblocked loop took 10× as long at the 41² grid
     return -lam * (betas @ np.swapaxes(jac, 0, 1).reshape(f, g * s)).reshape(len(betas), g, s)

@@ -115,14 +115,16 @@ class Validation:
         self.positions, self.commands, self.mask, self.dt = positions, commands, mask, dt
         self.coef_ridge = coef_ridge
         self.grid = state_grid(features, FIELD_GRID)
-        self.reference = descent_field(features, true_betas, self.grid, lam)
+        self.jacobian = features.jacobian(self.grid)         # once: every score reuses it
+        self.reference = descent_field(features, true_betas, self.grid, lam, self.jacobian)
         self.table = {}
         """method → list of {"params", "score"}, in the order tried."""
 
     def score_betas(self, betas):
         """Mean policy-field error of β (V, F) on the held-out tasks."""
         return float(field_error(self.reference,
-                                 descent_field(self.features, betas, self.grid, self.lam)).mean())
+                                 descent_field(self.features, betas, self.grid, self.lam,
+                                               self.jacobian)).mean())
 
     def try_method(self, method, model=None, fixed=None, position_noise=0.0):
         """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness).
