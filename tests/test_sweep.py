@@ -288,38 +288,34 @@ def test_two_sweeps_on_one_scheduler_get_their_own_cells(tmp_path):
         assert record["cell"]["n_test"] == n and record["config"]["n_test"] == n
 
 
-def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
-    """A sweep folder written before bodies were an axis (no "body" in grid.json or in the
-    cells' records) is the slider's: resumed with nothing to compute."""
+def _old_folder_resumes(tmp_path, key):
+    """A sweep folder whose grid.json and cell record lack ``key`` (written before it
+    existed) resumes with nothing to compute."""
     g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
     folder = SweepFolder(tmp_path / "s", g)
     record = {"schema": "ifc-bench sweep cell 1", "cell": g.cells[0].as_dict(),
               "result": {"field_error": {}}}
     old_grid = g.as_dict()
-    del old_grid["base"]["body"]
+    old_grid["base"].pop(key, None)
     for entry in (record["cell"], *old_grid["cells"]):
-        del entry["body"]
+        del entry[key]
     write_json_atomic(tmp_path / "s" / "grid.json", old_grid)
     write_json_atomic(folder.cell_path(g.cells[0].key), record)
     resumed = SweepFolder(tmp_path / "s", g)
     assert resumed.missing() == [] and list(resumed.done()) == [g.cells[0].key]
+
+
+def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
+    """A sweep folder written before bodies were an axis (no "body" in grid.json or in the
+    cells' records) is the slider's: resumed with nothing to compute."""
+    _old_folder_resumes(tmp_path, "body")
 
 
 def test_a_folder_from_before_the_noise_models_resumes(tmp_path):
     """A sweep folder written before ``--position-noise`` (no "position_noise" in grid.json
     or in the cells' records) ran least squares, the default: resumed with nothing to
     compute. A grid with other noise models is another grid."""
-    g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
-    folder = SweepFolder(tmp_path / "s", g)
-    record = {"schema": "ifc-bench sweep cell 1", "cell": g.cells[0].as_dict(),
-              "result": {"field_error": {}}}
-    old_grid = g.as_dict()
-    for entry in (record["cell"], *old_grid["cells"]):
-        del entry["position_noise"]
-    write_json_atomic(tmp_path / "s" / "grid.json", old_grid)
-    write_json_atomic(folder.cell_path(g.cells[0].key), record)
-    resumed = SweepFolder(tmp_path / "s", g)
-    assert resumed.missing() == [] and list(resumed.done()) == [g.cells[0].key]
+    _old_folder_resumes(tmp_path, "position_noise")
     other = product_grid((0,), (0.0,), (20,), (30,), (6,), position_noise=(0.0, 100.0), **TINY)
     with pytest.raises(OutputError, match="another grid's sweep"):
         SweepFolder(tmp_path / "s", other)
