@@ -35,10 +35,11 @@ class Config:
     n_init: int = 4
     """Initializations of the full learner (the "flat" subspace, then random)."""
     seed: int = 0
-    position_noise: tuple = (0.0,)
+    position_noise: tuple = (0.0, 10.0, 100.0)
     """The noise models every cost method chooses from on validation, as the ratio r of
-    ``ifc.demo_stats``'s generalized least squares for differenced position noise; (0.0,),
-    ordinary least squares alone, is the default (``--position-noise``)."""
+    ``ifc.demo_stats``'s generalized least squares for differenced position noise; 0 is
+    ordinary least squares, and (0.0,) alone the protocol before issue 10 made these the
+    default (``--position-noise``)."""
 
 
 QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}

@@ -65,9 +65,14 @@ def load_models(path, config: Config, dataset):
     contents = read_npz(path, "models", "ifc-bench fit")
     header = read_header(path, contents, "models", MODELS_SCHEMA_VERSION, "ifc-bench fit")
     expect_object(path, "header", header, ("config", "fits"))
-    if header["config"] != config_dict(config):
+    expected = config_dict(config)
+    if header["config"] != expected:
+        stored = header["config"] if isinstance(header["config"], dict) else {}
+        differ = ", ".join(f"{key} {stored.get(key, 'absent')} (this run: {value})"
+                           for key, value in expected.items() if stored.get(key) != value)
         raise DatasetError(f"{path}: header.config: fitted with another configuration "
-                           f"{header['config']}; run 'ifc-bench fit' again with these options")
+                           f"({differ or header['config']}); run 'ifc-bench fit' again with "
+                           f"these options")
     fits = Value("list").check(path, "header.fits", header["fits"])
     if len(fits) != len(config.noise_levels):
         raise fail(path, "header.fits", f"one fit per noise level {config.noise_levels}",

@@ -92,7 +92,7 @@ def _position_noise_option(parser, where=""):
     parser.add_argument("--position-noise", type=noise_ratios, metavar="R0,R1,...",
                         help=f"noise models each cost method chooses from on validation{where}, "
                              "ratios r of differenced position noise's generalized least "
-                             "squares, e.g. 0,10,100 (default 0: least squares)")
+                             "squares; 0 is least squares (default 0,10,100)")
 
 
 def _config_options(parser, fits=False):

@@ -68,7 +68,9 @@ def test_fit_then_evaluate_take_the_same_noise_models(tmp_path, capsys):
                 "--out", str(out)]
     capsys.readouterr()
     assert cli.main(evaluate) == 2                   # the models were fitted with two models
-    assert "fitted with another configuration" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "fitted with another configuration" in err and err.count("\n") == 1
+    assert "position_noise [0.0, 100.0] (this run: [0.0, 10.0, 100.0])" in err
     assert not out.exists()
     assert cli.main([*evaluate, "--position-noise", "0,100"]) == 0
     results = json.loads((out / "results.json").read_text())
@@ -78,11 +80,26 @@ def test_fit_then_evaluate_take_the_same_noise_models(tmp_path, capsys):
     # the report names each cost method's choice, as it does where there is none to make
     report = (out / "report.md").read_text()
     assert report.count("position noise ") == len(COST_METHODS)
+    # With least squares alone there is no choice, and the hyperparameter table does not
+    # repeat "position noise 0" in every row.
+    least_squares = ["--position-noise", "0"]
+    assert cli.main(["fit", *common, "--dataset", str(demos), "--out", str(models),
+                     *least_squares]) == 0
+    assert cli.main([*evaluate, *least_squares]) == 0
+    report = (out / "report.md").read_text()
+    assert "chosen on the validation split" in report and "position noise" not in report
 
 
 @pytest.mark.slow  # the shared --quick reproduction
-def test_a_default_report_does_not_name_the_one_noise_model(quick_results):
-    """With least squares alone there is no choice, and the report's hyperparameter table
-    does not repeat "position noise 0" in every row."""
+def test_by_default_every_cost_method_chooses_among_three_noise_models(quick_results):
+    """The default protocol offers r = 0, 10, 100 to every cost method at every level, and
+    the report names each one's choice."""
+    results = json.loads((quick_results / "results.json").read_text())
+    assert results["config"]["position_noise"] == [0.0, 10.0, 100.0]
+    for level in results["levels"]:
+        exp42 = level["experiment_4_2"]
+        for method in COST_METHODS:
+            offered = {row["params"]["position_noise"] for row in exp42["validation"][method]}
+            assert offered == {0.0, 10.0, 100.0}, method
     report = (quick_results / "report.md").read_text()
-    assert "chosen on the validation split" in report and "position noise" not in report
+    assert report.count("position noise ") == len(COST_METHODS) * len(results["levels"])

@@ -288,10 +288,10 @@ def test_two_sweeps_on_one_scheduler_get_their_own_cells(tmp_path):
         assert record["cell"]["n_test"] == n and record["config"]["n_test"] == n
 
 
-def _old_folder_resumes(tmp_path, key):
+def _old_folder_resumes(tmp_path, key, **fixed):
     """A sweep folder whose grid.json and cell record lack ``key`` (written before it
-    existed) resumes with nothing to compute."""
-    g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
+    existed) resumes with nothing to compute, as a grid with the ``fixed`` settings."""
+    g = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY, **fixed)
     folder = SweepFolder(tmp_path / "s", g)
     record = {"schema": "ifc-bench sweep cell 1", "cell": g.cells[0].as_dict(),
               "result": {"field_error": {}}}
@@ -313,10 +313,10 @@ def test_a_folder_from_before_the_body_axis_resumes(tmp_path):
 
 def test_a_folder_from_before_the_noise_models_resumes(tmp_path):
     """A sweep folder written before ``--position-noise`` (no "position_noise" in grid.json
-    or in the cells' records) ran least squares, the default: resumed with nothing to
-    compute. A grid with other noise models is another grid."""
-    _old_folder_resumes(tmp_path, "position_noise")
-    other = product_grid((0,), (0.0,), (20,), (30,), (6,), position_noise=(0.0, 100.0), **TINY)
+    or in the cells' records) ran least squares alone: resumed as that grid with nothing to
+    compute. A grid with other noise models, the default included, is another grid."""
+    _old_folder_resumes(tmp_path, "position_noise", position_noise=(0.0,))
+    other = product_grid((0,), (0.0,), (20,), (30,), (6,), **TINY)
     with pytest.raises(OutputError, match="another grid's sweep"):
         SweepFolder(tmp_path / "s", other)
 

@@ -65,7 +65,7 @@ class Cell:
     def stored(record: dict) -> dict:
         """A cell's dict as stored: one written before bodies were an axis is the slider's,
         one written before noise models were a setting used least squares."""
-        return {"body": DEFAULT_BODY, "position_noise": list(Config.position_noise), **record}
+        return {"body": DEFAULT_BODY, "position_noise": [0.0], **record}
 
 
 def stored_grid(record: dict) -> dict:
