@@ -34,7 +34,10 @@ def usable_cores() -> int:
 def _task(tasks, results, function):
     # The parent sees Ctrl-C and terminates the workers; they print nothing of their own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    args = tasks.recv()
+    try:
+        args = tasks.recv()
+    except EOFError:                               # the parent stopped before sending
+        return
     tasks.close()
     try:
         with one_blas_thread():
@@ -48,8 +51,9 @@ def _task(tasks, results, function):
     results.close()
 
 
-def _start(context, function, args):
-    """A process running ``function(*args)``, and the end its outcome arrives on.
+def _start(context, function):
+    """A process that will run ``function`` on the arguments ``_send`` gives it: the process,
+    the end its outcome arrives on, and the end its arguments go in.
 
     The arguments go through a pipe once it runs, not with the process object: CPython
     writes that to the new process while still holding the pipe's other end, so a process
@@ -67,12 +71,16 @@ def _start(context, function, args):
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     task_out.close()
     result_in.close()
+    return process, result_out, task_in
+
+
+def _send(task_in, args):
+    """Give a started process its arguments; it reads them once its imports are done."""
     try:
         task_in.send(args)
     except OSError:                                # it died first: its sentinel tells
         pass
     task_in.close()
-    return process, result_out
 
 
 def map_in_processes(function, arguments, workers):
@@ -88,9 +96,20 @@ def map_in_processes(function, arguments, workers):
     running, done, started, given = {}, {}, 0, 0
     try:
         while given < len(arguments):
-            while started < len(arguments) and len(running) < max(workers, 1):
-                running[started] = _start(context, function, arguments[started])
-                started += 1
+            # Start every free slot's process first, so that their imports overlap, then
+            # send each its arguments (a send waits until that process is ready to read).
+            batch = []
+            try:
+                while started < len(arguments) and len(running) < max(workers, 1):
+                    process, receive, task_in = _start(context, function)
+                    running[started] = process, receive
+                    batch.append((task_in, arguments[started]))
+                    started += 1
+                for task_in, args in batch:
+                    _send(task_in, args)
+            finally:
+                for task_in, _ in batch:
+                    task_in.close()                  # if interrupted, unsent: it ends
             multiprocessing.connection.wait(
                 [w for process, receive in running.values() for w in (receive, process.sentinel)])
             for index, (process, receive) in list(running.items()):
