@@ -31,7 +31,7 @@ def usable_cores() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
-def _task(tasks, results, function):
+def _task(tasks, results, function, talks):
     # The parent sees Ctrl-C and terminates the workers; they print nothing of their own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -39,9 +39,10 @@ def _task(tasks, results, function):
     except EOFError:                               # the parent stopped before sending
         return
     tasks.close()
+    kwargs = {"say": lambda message: results.send((None, message))} if talks else {}
     try:
         with one_blas_thread():
-            outcome = (True, function(*args))
+            outcome = (True, function(*args, **kwargs))
     except Exception as exc:                       # raised again in the parent
         outcome = (False, exc)
     try:
@@ -51,7 +52,7 @@ def _task(tasks, results, function):
     results.close()
 
 
-def _start(context, function):
+def _start(context, function, talks):
     """A process that will run ``function`` on the arguments ``_send`` gives it: the process,
     the end its outcome arrives on, and the end its arguments go in.
 
@@ -61,7 +62,8 @@ def _start(context, function):
     """
     task_out, task_in = context.Pipe(duplex=False)
     result_out, result_in = context.Pipe(duplex=False)
-    process = context.Process(target=_task, daemon=True, args=(task_out, result_in, function))
+    process = context.Process(target=_task, daemon=True,
+                              args=(task_out, result_in, function, talks))
     # Started with SIGINT blocked, a mask that fork and exec keep: a Ctrl-C while it imports
     # prints nothing there, and one here waits until the mask is restored, then is raised.
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
@@ -83,9 +85,13 @@ def _send(task_in, args):
     task_in.close()
 
 
-def map_in_processes(function, arguments, workers):
+def map_in_processes(function, arguments, workers, on_message=None):
     """``function(*args)`` for each tuple of ``arguments``, in up to ``workers`` spawned
     processes at a time; yields the results in the order of ``arguments``.
+
+    With ``on_message``, the tasks run as ``function(*args, say=say)``, and each message a
+    task says reaches ``on_message(index, message)`` here as it is said (index: the task's
+    place in ``arguments``).
 
     A task's exception is raised here, and ``ProcessDied`` if its process ends without a
     result. On any exception in the parent, Ctrl-C included, or if the caller stops early,
@@ -101,7 +107,8 @@ def map_in_processes(function, arguments, workers):
             batch = []
             try:
                 while started < len(arguments) and len(running) < max(workers, 1):
-                    process, receive, task_in = _start(context, function)
+                    process, receive, task_in = _start(context, function,
+                                                       on_message is not None)
                     running[started] = process, receive
                     batch.append((task_in, arguments[started]))
                     started += 1
@@ -118,6 +125,9 @@ def map_in_processes(function, arguments, workers):
                         ok, value = receive.recv()
                     except EOFError:                 # it died while sending
                         ok, value = False, None
+                    if ok is None:                   # a message; the task goes on
+                        on_message(index, value)
+                        continue
                 elif process.is_alive():
                     continue
                 else:

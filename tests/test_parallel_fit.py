@@ -39,8 +39,9 @@ def test_the_levels_fitted_in_two_processes_are_the_same_bits():
     config = dataclasses.replace(Config(**QUICK), noise_levels=(0.0, 0.002),
                                  position_noise=(0.0, 100.0))
     dataset = record(config)
+    said = []
     with one_blas_thread():                        # as every command fits, and each process
-        serial = dict(_leaves(fit_models(dataset, config)))
+        serial = dict(_leaves(fit_models(dataset, config, said.append)))
     messages = []
     parallel = dict(_leaves(fit_models(dataset, config, messages.append, workers=2)))
     assert serial.keys() == parallel.keys() and len(serial) > 50
@@ -49,8 +50,36 @@ def test_the_levels_fitted_in_two_processes_are_the_same_bits():
             np.testing.assert_array_equal(parallel[path], value, err_msg=path)
         else:
             assert parallel[path] == value, path
-    assert len(messages) == 6 and messages[0].startswith("noise 0: every method's")
-    assert messages[3].startswith("noise 0.002: every method's")
+    # the same messages, each level's in its order, the levels' interleaved as they came
+    assert len(said) == 6 and sorted(messages) == sorted(said)
+    for level in ("noise 0:", "noise 0.002:"):
+        assert ([m for m in messages if m.startswith(level)]
+                == [m for m in said if m.startswith(level)])
+
+
+def _say_then_wait(path, say):
+    """Says it is waiting, then waits up to 60 s for ``path``, which the message's receiver
+    creates: only a message delivered while the task runs lets it finish in time."""
+    say(f"waiting for {path}")
+    deadline = time.monotonic() + 60
+    while not os.path.exists(path):
+        if time.monotonic() > deadline:
+            return "the message came too late"
+        time.sleep(0.01)
+    return "released"
+
+
+def test_a_task_s_messages_arrive_while_it_runs(tmp_path):
+    heard = []
+
+    def release(index, message):
+        heard.append((index, message))
+        Path(message.removeprefix("waiting for ")).touch()
+    gates = [(str(tmp_path / "a"),), (str(tmp_path / "b"),)]
+    assert list(map_in_processes(_say_then_wait, gates, 2, on_message=release)) == [
+        "released", "released"]
+    assert sorted(heard) == [(0, f"waiting for {tmp_path / 'a'}"),
+                             (1, f"waiting for {tmp_path / 'b'}")]
 
 
 def test_fit_workers_follows_the_cores_the_levels_and_the_memory():

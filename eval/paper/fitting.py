@@ -167,8 +167,8 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
       (÷ ‖Y‖²) and ``n_iter``, the alternating fit's iterations.
 
     The levels are independent: with ``workers`` > 1 they are fitted in that many spawned
-    processes (``processes.map_in_processes``), each level's messages sent when it is done.
-    The results are the same bits either way.
+    processes (``processes.map_in_processes``), whose messages arrive as they are said, the
+    levels' interleaved. The results are the same bits either way.
     """
     say = progress or (lambda message: None)
     # the full learner fits K atoms, the 4.1 learner and the oracle the demonstrator's K_demo
@@ -177,10 +177,5 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
     levels = range(len(config.noise_levels))
     if workers <= 1 or len(levels) < 2:
         return [_fit_level(train, config, i, split, say) for i in levels]
-    fitted = []
-    for i, level in enumerate(map_in_processes(_fit_level, [(train, config, i, split)
-                                                            for i in levels], workers)):
-        for message in _messages(config.noise_levels[i], len(split[1])):
-            say(message)
-        fitted.append(level)
-    return fitted
+    return list(map_in_processes(_fit_level, [(train, config, i, split) for i in levels],
+                                 workers, on_message=lambda index, message: say(message)))
