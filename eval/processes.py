@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import multiprocessing.connection
+import multiprocessing.resource_tracker
 import os
 import signal
 import traceback
@@ -99,6 +100,10 @@ def map_in_processes(function, arguments, workers, on_message=None):
     """
     arguments = list(arguments)
     context = multiprocessing.get_context("spawn")
+    # Every spawn needs multiprocessing's resource tracker, and the spawn that first starts
+    # it unblocks SIGINT on its way out, so a worker started then could die of a Ctrl-C
+    # while it imports: it is started here, before any SIGINT is blocked.
+    multiprocessing.resource_tracker.ensure_running()
     running, done, started, given = {}, {}, 0, 0
     try:
         while given < len(arguments):
