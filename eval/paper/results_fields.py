@@ -40,7 +40,8 @@ _EXPERIMENT_4_2 = {
     "ratios": {f"{a}/{b}": {"policy_field": _RATIO, "new_start_rel_l2": _RATIO}
                for a, b in PAIRS},
     "hyperparameters": {method: ("values", NUMBER) for method in METHODS},
-    "validation": {method: ("rows", {"score": NUMBER}) for method in METHODS},
+    "validation": {method: ("rows", {"params": ("values", NUMBER), "score": NUMBER})
+                   for method in METHODS},
 }
 _EXPERIMENT_4_2["full"] = _EXPERIMENT_4_2["full"] | {"fit": {
     "n_iter": INT, "relative_loss": NUMBER,
