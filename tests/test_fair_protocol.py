@@ -8,6 +8,7 @@ import pytest
 
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
+from ifc_bench.eval.paper.methods import COST_METHODS
 from ifc_bench.eval.paper.fitting import _full, _polished, _refined
 from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
                                          candidates, refinements, validation_split)
@@ -145,9 +146,12 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     level, = fit_models(dataset, config)
     tried = {m: len(candidates(m)) for m in METHODS} | {"full": len(GRIDS["full"]["prior_scale"])
              * sum(len(refinements(r)) for r in GRIDS["full"]["roughness"])}
+    # each cost method tries its grid under every noise model; behavior cloning has none
+    models = {m: len(config.position_noise) for m in COST_METHODS} | {"behavior_cloning": 1}
+    assert len(config.position_noise) == 3
     for method in METHODS:
         rows = level["validation"][method]
-        assert len(rows) == tried[method]
+        assert len(rows) == tried[method] * models[method], method
         best = min(rows, key=lambda row: row["score"])
         assert level["hyperparameters"][method] == best["params"]
     again, = fit_models(dataset, dataclasses.replace(config, n_test=9, n_new_starts=3))

@@ -125,18 +125,21 @@ def _workers_of(session):
 @pytest.mark.slow  # a --quick reproduction interrupted mid-fit
 def test_ctrl_c_while_the_levels_fit_stops_every_process(tmp_path):
     """Ctrl-C reaches the whole process group, as a terminal sends it: the command says one
-    line, exits 130, leaves no results and no fitting process behind."""
+    line, exits 130, leaves no results and no fitting process behind. The command starts
+    with SIGINT's default action, as a shell gives it: a suite run in the background without
+    job control inherits SIGINT ignored, and Python then installs no handler for it."""
     out = tmp_path / "r"
     proc = subprocess.Popen([str(EXE), "reproduce", "--quick", "--no-videos", "--out",
                              str(out)], stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while len(_workers_of(proc.pid)) < 2:          # the levels are being fitted
         assert proc.poll() is None and time.monotonic() < deadline, "no fitting processes"
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)
     rest = proc.stderr.read()
-    assert proc.wait(timeout=60) == 130
+    assert proc.wait(timeout=60) == 130, rest
     assert rest.strip().splitlines()[-1] == "ifc-bench: interrupted; the old results are untouched"
     assert "Traceback" not in rest
     assert not out.exists()
