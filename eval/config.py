@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["Config", "QUICK", "config_dict"]
+__all__ = ["Config", "LEAST_SQUARES", "QUICK", "config_dict"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,6 +40,11 @@ class Config:
     ``ifc.demo_stats``'s generalized least squares for differenced position noise; 0 is
     ordinary least squares, and (0.0,) alone the protocol before issue 10 made these the
     default (``--position-noise``)."""
+
+
+LEAST_SQUARES = (0.0,)
+"""``position_noise`` with least squares alone: the protocol of every results.json, models.npz
+and sweep folder written before the option existed, which therefore store no such key."""
 
 
 QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init": 1}

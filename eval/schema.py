@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Config
+from .config import LEAST_SQUARES, Config
 from .files import DatasetError
 
 __all__ = ["RESULTS_SCHEMA_VERSION", "POSITION_MARGIN", "position_range", "ifc_bench_version",
@@ -223,7 +223,7 @@ def check_config(path, field, value) -> Config:
     """The Config a stored configuration gives: Config's keys, each of its type and range."""
     names = [f.name for f in dataclasses.fields(Config)]
     if isinstance(value, dict) and "position_noise" not in value:
-        value = {**value, "position_noise": [0.0]}      # written before the option existed
+        value = {**value, "position_noise": list(LEAST_SQUARES)}
     expect_object(path, field, value, names)
     unknown = sorted(set(value) - set(names))
     if unknown:

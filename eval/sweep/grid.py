@@ -7,7 +7,7 @@ import itertools
 
 from ifc_bench.envs.bodies import BODIES
 
-from ..config import Config
+from ..config import LEAST_SQUARES, Config
 
 __all__ = ["AXES", "DEFAULT_BODY", "Cell", "Grid", "stored_grid", "product_grid", "star_grid"]
 
@@ -65,7 +65,7 @@ class Cell:
     def stored(record: dict) -> dict:
         """A cell's dict as stored: one written before bodies were an axis is the slider's,
         one written before noise models were a setting used least squares."""
-        return {"body": DEFAULT_BODY, "position_noise": [0.0], **record}
+        return {"body": DEFAULT_BODY, "position_noise": list(LEAST_SQUARES), **record}
 
 
 def stored_grid(record: dict) -> dict:
