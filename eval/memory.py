@@ -105,9 +105,9 @@ def fit_workers(config: Config, cores, available=None) -> int:
     to the number of levels, whose estimate (the run's, plus ``WORKER_BASE`` and the design
     of N × T transitions per process) fits the ``available`` bytes; 1 if none does."""
     available = available_bytes() if available is None else available
+    run = estimate_bytes(config)
+    per_worker = WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps
     for workers in range(min(cores, len(config.noise_levels)), 1, -1):
-        need = estimate_bytes(config) + workers * (
-            WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps)
-        if available is None or need <= available:
+        if available is None or run + workers * per_worker <= available:
             return workers
     return 1

@@ -83,7 +83,6 @@ def _send(task_in, args):
         task_in.send(args)
     except OSError:                                # it died first: its sentinel tells
         pass
-    task_in.close()
 
 
 def map_in_processes(function, arguments, workers, on_message=None):
@@ -120,8 +119,8 @@ def map_in_processes(function, arguments, workers, on_message=None):
                 for task_in, args in batch:
                     _send(task_in, args)
             finally:
-                for task_in, _ in batch:
-                    task_in.close()                  # if interrupted, unsent: it ends
+                for task_in, _ in batch:             # sent, or unsent if interrupted: it ends
+                    task_in.close()
             multiprocessing.connection.wait(
                 [w for process, receive in running.values() for w in (receive, process.sentinel)])
             for index, (process, receive) in list(running.items()):
