@@ -41,7 +41,15 @@ def descent_field(features: RBFFeatures, betas, q, lam=1.0, jacobian=None):
     betas = np.atleast_2d(np.asarray(betas, dtype=float))
     if betas.ndim != 2 or betas.shape[1] != features.n_features:
         raise ValueError(f"betas: expected shape (N, {features.n_features}), got {betas.shape}")
-    jac = features.jacobian(q) if jacobian is None else jacobian          # (G, F, S)
+    if jacobian is None:
+        jac = features.jacobian(q)                                        # (G, F, S)
+    else:
+        jac = np.asarray(jacobian, dtype=float)
+        expected = (len(np.asarray(q).reshape(-1, features.n_states)), features.n_features,
+                    features.n_states)
+        if jac.shape != expected:
+            raise ValueError(f"jacobian: expected J(q) of shape (G, F, S) = {expected} for "
+                             f"the {expected[0]} states q, got {jac.shape}")
     g, f, s = jac.shape
     # one matrix product: einsum's unblocked loop took 10× as long at the 41² grid
     return -lam * (betas @ np.swapaxes(jac, 0, 1).reshape(f, g * s)).reshape(len(betas), g, s)

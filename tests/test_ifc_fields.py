@@ -30,6 +30,20 @@ def test_descent_field_is_eq_1_at_every_state(features):
         np.testing.assert_allclose(field[i], expected, rtol=1e-12, atol=1e-15)
 
 
+def test_a_given_jacobian_is_used_and_checked_against_the_states(features):
+    rng = np.random.default_rng(2)
+    betas, grid = rng.normal(size=(2, features.n_features)), state_grid(features, 6)
+    jac = features.jacobian(grid)
+    np.testing.assert_array_equal(descent_field(features, betas, grid, 0.5, jac),
+                                  descent_field(features, betas, grid, 0.5))
+    # J of other states, or of another feature set, is a clear error, not a wrong field
+    with pytest.raises(ValueError, match=r"jacobian: expected J\(q\) of shape .*\(36, 25, 2\)"
+                                         r".*got \(25, 25, 2\)"):
+        descent_field(features, betas, grid, jacobian=features.jacobian(state_grid(features, 5)))
+    with pytest.raises(ValueError, match=r"got \(36, 2, 25\)"):
+        descent_field(features, betas, grid, jacobian=np.swapaxes(jac, 1, 2))
+
+
 def test_exact_scores_zero_standing_still_one_and_scale_matters(features):
     rng = np.random.default_rng(1)
     betas, grid = rng.normal(size=(4, features.n_features)), state_grid(features)
