@@ -9,7 +9,11 @@ keep only positions (M × (1 + n_new_starts) × T × 2 floats), and the noise le
 arrays of N × K² or fewer floats: the base covers them at the sizes the options allow.
 Measured (peak RSS, ``ru_maxrss``; the machine loaded): demo_stats alone takes 1.28 kB per
 transition at N × T from 2 × 10⁴ to 10⁶; ``reproduce --quick --no-videos --noise 0`` peaked at
-207 MB (the base, set from it) and at N = T = 400 at 390 MB, against 420 MB estimated (1.08×).
+207 MB and at N = T = 400 at 390 MB, by least squares alone. The generalized least squares of
+the noise models (``Config.position_noise``, every r > 0) solves copies of the design, and with
+the default models the same N = T = 400 run peaked at 572 MB in one process (a second machine,
+where ``--quick`` peaked at 224 MB: the base is set from it). The estimates: 717 MB (1.25×)
+and 247 MB (1.10×).
 The videos' rendering is not in the estimate.
 """
 
@@ -20,28 +24,47 @@ from pathlib import Path
 
 from .config import Config
 
-__all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "WORKER_BASE",
-           "estimate_bytes", "available_bytes", "memory_refusal", "format_bytes", "fit_workers"]
+__all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "PER_NOISE_MODEL_TRANSITION",
+           "WORKER_BASE", "estimate_bytes", "worker_bytes", "available_bytes", "memory_refusal",
+           "format_bytes", "fit_workers"]
 
-BASE = 200 * 2**20
+BASE = 240 * 2**20
 """The interpreter, numpy, scipy, MuJoCo, matplotlib and a run's small arrays, in bytes."""
 PER_TRAIN_TRANSITION = 1_400
 """Bytes per training transition (N × T): J(q) (F × S = 50 floats) and its copies."""
 PER_TEST_TRANSITION = 1_400
 """Bytes per transition of 4.2's demonstrations (M × T), as the training ones."""
+PER_NOISE_MODEL_TRANSITION = 1_100
+"""Bytes more per transition, training and 4.2's alike, when a noise model has r > 0: the
+generalized least squares' copies of the design (``ifc.demo_stats(position_noise=)``)."""
 
 
-WORKER_BASE = 130 * 2**20
+WORKER_BASE = 170 * 2**20
 """A fitting process's interpreter and libraries, in bytes: spawned to fit one noise level
-(``paper.fit_models(workers=...)``), it peaked at 132 MB at the ``--quick`` sizes and at
-355 MB at N = T = 400 (``ru_maxrss`` of the children), its base and N × T's design."""
+(``paper.fit_models(workers=...)``), it peaked (``ru_maxrss`` of the children) at 132 MB at
+the ``--quick`` sizes on one machine and 168 MB on another, and on the second at
+N = T = 400 at 358 MB by least squares alone, 465 MB with r = 100 alone and 529 MB with the
+default noise models (``worker_bytes``: 384, 551 and 551 MB)."""
+
+
+def _per_transition(config: Config, base):
+    """Bytes per transition: ``base``, plus the noise models' if one has r > 0."""
+    return base + (PER_NOISE_MODEL_TRANSITION if any(config.position_noise) else 0)
 
 
 def estimate_bytes(config: Config) -> int:
     """The estimated peak resident memory of a run of ``config``, in bytes."""
     train = config.n_train * config.n_steps
     test = config.n_test * config.n_steps
-    return int(BASE + PER_TRAIN_TRANSITION * train + PER_TEST_TRANSITION * test)
+    return int(BASE + _per_transition(config, PER_TRAIN_TRANSITION) * train
+               + _per_transition(config, PER_TEST_TRANSITION) * test)
+
+
+def worker_bytes(config: Config) -> int:
+    """The estimated peak of one process fitting a noise level of ``config``, in bytes: its
+    base and the design of the N × T training transitions."""
+    return int(WORKER_BASE + _per_transition(config, PER_TRAIN_TRANSITION)
+               * config.n_train * config.n_steps)
 
 
 def _cgroup_room():
@@ -102,11 +125,11 @@ def memory_refusal(config: Config, available=None):
 
 def fit_workers(config: Config, cores, available=None) -> int:
     """How many processes to fit ``config``'s noise levels in: the most, up to ``cores`` and
-    to the number of levels, whose estimate (the run's, plus ``WORKER_BASE`` and the design
-    of N × T transitions per process) fits the ``available`` bytes; 1 if none does."""
+    to the number of levels, whose estimate (the run's, plus ``worker_bytes`` per process)
+    fits the ``available`` bytes; 1 if none does."""
     available = available_bytes() if available is None else available
     run = estimate_bytes(config)
-    per_worker = WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps
+    per_worker = worker_bytes(config)
     for workers in range(min(cores, len(config.noise_levels)), 1, -1):
         if available is None or run + workers * per_worker <= available:
             return workers

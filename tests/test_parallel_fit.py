@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from ifc_bench.eval.blas import one_blas_thread
-from ifc_bench.eval.config import QUICK, Config
-from ifc_bench.eval.memory import PER_TRAIN_TRANSITION, WORKER_BASE, estimate_bytes, fit_workers
+from ifc_bench.eval.config import LEAST_SQUARES, QUICK, Config
+from ifc_bench.eval.memory import (PER_NOISE_MODEL_TRANSITION, PER_TRAIN_TRANSITION, WORKER_BASE,
+                                   estimate_bytes, fit_workers, worker_bytes)
 from ifc_bench.eval.paper import fit_models
 from ifc_bench.eval.pipeline import record
 from ifc_bench.eval.processes import ProcessDied, map_in_processes
@@ -89,10 +90,28 @@ def test_fit_workers_follows_the_cores_the_levels_and_the_memory():
     assert fit_workers(config, cores=16, available=plenty) == 3
     assert fit_workers(config, cores=1, available=plenty) == 1
     assert fit_workers(dataclasses.replace(config, noise_levels=(0.0,)), 4, plenty) == 1
-    per_worker = WORKER_BASE + PER_TRAIN_TRANSITION * config.n_train * config.n_steps
-    two = estimate_bytes(config) + 2 * per_worker
+    two = estimate_bytes(config) + 2 * worker_bytes(config)
     assert fit_workers(config, cores=4, available=two) == 2
     assert fit_workers(config, cores=4, available=two - 1) == 1
+
+
+def test_the_noise_models_count_in_the_memory_estimates():
+    # r > 0 solves copies of the design (measured: 529 MB a worker at N = T = 400 with the
+    # default models, 358 MB by least squares alone; eval.memory)
+    noisy = Config(n_train=400, n_steps=400)
+    plain = dataclasses.replace(noisy, position_noise=LEAST_SQUARES)
+    transitions = noisy.n_train * noisy.n_steps
+    assert worker_bytes(plain) == WORKER_BASE + PER_TRAIN_TRANSITION * transitions
+    assert worker_bytes(noisy) - worker_bytes(plain) == PER_NOISE_MODEL_TRANSITION * transitions
+    tests = noisy.n_test * noisy.n_steps
+    assert (estimate_bytes(noisy) - estimate_bytes(plain)
+            == PER_NOISE_MODEL_TRANSITION * (transitions + tests))
+    one_model = dataclasses.replace(noisy, position_noise=(100.0,))
+    assert worker_bytes(one_model) == worker_bytes(noisy)
+    # where a second worker's share does not fit, the levels are fitted in one process
+    room = estimate_bytes(noisy) + 2 * worker_bytes(plain)
+    assert fit_workers(plain, cores=2, available=room) == 2
+    assert fit_workers(noisy, cores=2, available=room) == 1
 
 
 def test_the_processes_keep_the_order_and_raise_a_task_error():
