@@ -10,10 +10,10 @@ arrays of N × K² or fewer floats: the base covers them at the sizes the option
 Measured (peak RSS, ``ru_maxrss``; the machine loaded): demo_stats alone takes 1.28 kB per
 transition at N × T from 2 × 10⁴ to 10⁶; ``reproduce --quick --no-videos --noise 0`` peaked at
 207 MB and at N = T = 400 at 390 MB, by least squares alone. The generalized least squares of
-the noise models (``Config.position_noise``, every r > 0) solves copies of the design, and with
-the default models the same N = T = 400 run peaked at 572 MB in one process (a second machine,
-where ``--quick`` peaked at 224 MB: the base is set from it). The estimates: 717 MB (1.25×)
-and 247 MB (1.10×).
+the noise models (``Config.position_noise``, every r > 0) solves a copy of the design, and with
+the default models the same N = T = 400 run peaked at 452 MB in one process (a second machine,
+where ``--quick`` peaked at 224 MB: the base is set from it). The estimates: 583 MB (1.29×)
+and 245 MB (1.09×).
 The videos' rendering is not in the estimate.
 """
 
@@ -34,17 +34,17 @@ PER_TRAIN_TRANSITION = 1_400
 """Bytes per training transition (N × T): J(q) (F × S = 50 floats) and its copies."""
 PER_TEST_TRANSITION = 1_400
 """Bytes per transition of 4.2's demonstrations (M × T), as the training ones."""
-PER_NOISE_MODEL_TRANSITION = 1_100
+PER_NOISE_MODEL_TRANSITION = 400
 """Bytes more per transition, training and 4.2's alike, when a noise model has r > 0: the
-generalized least squares' copies of the design (``ifc.demo_stats(position_noise=)``)."""
+generalized least squares' copy of the design (``ifc.demo_stats(position_noise=)``)."""
 
 
 WORKER_BASE = 170 * 2**20
 """A fitting process's interpreter and libraries, in bytes: spawned to fit one noise level
 (``paper.fit_models(workers=...)``), it peaked (``ru_maxrss`` of the children) at 132 MB at
 the ``--quick`` sizes on one machine and 168 MB on another, and on the second at
-N = T = 400 at 358 MB by least squares alone, 465 MB with r = 100 alone and 529 MB with the
-default noise models (``worker_bytes``: 384, 551 and 551 MB)."""
+N = T = 400 at 358 MB by least squares alone and 409 MB with the default noise models
+(``worker_bytes``: 384 and 445 MB)."""
 
 
 def _per_transition(config: Config, base):

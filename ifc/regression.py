@@ -223,7 +223,10 @@ def _differenced_noise_solve(keep, rhs, ratio):
     bands = np.zeros((n, 2, t))                              # upper form of solveh_banded
     bands[:, 1] = 1.0 + 2.0 * ratio * keep
     bands[:, 0, 1:] = -ratio * (keep[:, 1:] & keep[:, :-1])
-    return np.stack([solveh_banded(bands[i], rhs[i]) for i in range(n)])
+    solved = np.empty_like(rhs)              # filled in place: a list and its stack held two
+    for i in range(n):
+        solved[i] = solveh_banded(bands[i], rhs[i])
+    return solved
 
 
 def _batched_stats(positions, mask, dt, features, lam, response, offset=0, position_noise=0.0):
@@ -243,6 +246,7 @@ def _batched_stats(positions, mask, dt, features, lam, response, offset=0, posit
         columns = np.concatenate([phi.reshape(n, t_steps, s * features.n_features),
                                   yv.reshape(n, t_steps, s)], axis=2)
         solved = _differenced_noise_solve(keep, columns, position_noise)
+        del columns                                          # freed before the Gram products
         wphi = solved[..., :-s].reshape(phi.shape)
         wy = solved[..., -s:].reshape(yv.shape)
     else:

@@ -96,7 +96,7 @@ def test_fit_workers_follows_the_cores_the_levels_and_the_memory():
 
 
 def test_the_noise_models_count_in_the_memory_estimates():
-    # r > 0 solves copies of the design (measured: 529 MB a worker at N = T = 400 with the
+    # r > 0 solves a copy of the design (measured: 409 MB a worker at N = T = 400 with the
     # default models, 358 MB by least squares alone; eval.memory)
     noisy = Config(n_train=400, n_steps=400)
     plain = dataclasses.replace(noisy, position_noise=LEAST_SQUARES)
