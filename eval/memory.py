@@ -7,7 +7,8 @@ copies) while the sufficient statistics are formed (``ifc.regression.demo_stats`
 does the same for the one demonstration of each of its M tasks. The rollouts from new starts
 keep only positions (M × (1 + n_new_starts) × T × 2 floats), and the noise levels and K add
 arrays of N × K² or fewer floats: the base covers them at the sizes the options allow.
-Measured (peak RSS, ``ru_maxrss``; the machine loaded): demo_stats alone takes 1.28 kB per
+Measured (peak RSS, ``ru_maxrss``; the least-squares figures with the machine loaded, the
+noise models' on an idle one): demo_stats alone takes 1.28 kB per
 transition at N × T from 2 × 10⁴ to 10⁶; ``reproduce --quick --no-videos --noise 0`` peaked at
 207 MB and at N = T = 400 at 390 MB, by least squares alone. The generalized least squares of
 the noise models (``Config.position_noise``, every r > 0) solves a copy of the design, and with

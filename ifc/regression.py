@@ -223,7 +223,7 @@ def _differenced_noise_solve(keep, rhs, ratio):
     bands = np.zeros((n, 2, t))                              # upper form of solveh_banded
     bands[:, 1] = 1.0 + 2.0 * ratio * keep
     bands[:, 0, 1:] = -ratio * (keep[:, 1:] & keep[:, :-1])
-    solved = np.empty_like(rhs)              # filled in place: a list and its stack held two
+    solved = np.empty_like(rhs)              # one array: a list of blocks and its stack were two
     for i in range(n):
         solved[i] = solveh_banded(bands[i], rhs[i])
     return solved
