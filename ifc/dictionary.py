@@ -24,10 +24,13 @@ lowers the objective by less than ``tol`` times itself.
   SVD that steps down ignores their constraints), or with the ``"exact"`` and ``"gradient"``
   D-steps (each fit would crawl to ``max_iter``): those run at K atoms only, as do
   ``overparam=0`` and data too small for K + 1 atoms (``extra_atoms``).
-- Escapes (``escapes``, default p = 1 then 4; ``continuation.escape``). Where the continuation
-  runs, the kept run then tries to leave its minimum at K: it adds the p directions in which
-  the loss's gradients still point outside the span, fits K + p atoms and continues down to
-  K, and keeps that fit if its objective is lower.
+- Escapes (``escapes``, default p = 1 then 4; ``continuation.escape``). Wherever the
+  continuation could run (an ``init`` array included), the kept run then tries to leave its
+  minimum at K: it adds the p directions in which the loss's gradients still point outside
+  the span, fits K + p atoms and continues down to K, and keeps that fit if its objective is
+  lower. A fit started from an array needs them too: noise-free, continued at a ridge of
+  1e-12 from a fit at 1e-8, it stopped with a direction of its span 22–81° off on 3 of 20
+  ``--quick`` validation splits (README, *The fit's ridge*).
 - Coefficient penalties. ``ridge``·‖a_i‖² and ``l1``·‖a_i‖₁ apply in every A-step and in
   ``transform``; ``positive`` makes the A-steps non-negative (with ``l1``, the non-negative
   sparse learner). The atoms are kept at unit norm, so the L1 penalty is not undone by scaling.
@@ -198,8 +201,9 @@ class DictionaryLearner(DictionaryEstimator):
     overparam : int, default 4
         p, the extra atoms the continuation starts with (K + p → K); 0 fits K atoms only.
     escapes : sequence of int, default (1, 4)
-        The extra atoms of each escape tried after the continuation (``continuation.escape``),
-        each capped by what the data can carry (``extra_atoms``); () tries none.
+        The extra atoms of each escape tried after the fit at K (``continuation.escape``),
+        from a string ``init`` or an array, each capped by what the data can carry
+        (``extra_atoms``); () tries none, nor does ``overparam=0``.
     random_state : None, int or numpy.random.Generator, default None
 
     Attributes
@@ -275,7 +279,7 @@ class DictionaryLearner(DictionaryEstimator):
         rng = np.random.default_rng(self.random_state)
         positive = bool(self.positive)
         extra, subset, room = 0, penalized, 0
-        if isinstance(init, str) and self.d_step == "projected" and not (positive or l1):
+        if self.d_step == "projected" and not (positive or l1):
             subset = stage_demos(penalized)
             extra = extra_atoms(subset, k, overparam, ridge)
             room = extra_atoms(subset, k, max(escapes, default=0), ridge) if extra else 0
@@ -294,10 +298,12 @@ class DictionaryLearner(DictionaryEstimator):
 
         def run(index):
             start = "random" if index else init
-            return continuation(learn, k, extra, start, tol) if extra else learn(k, start, tol)
+            if extra and isinstance(start, str):
+                return continuation(learn, k, extra, start, tol)
+            return learn(k, start, tol)
 
         best = best_of(n_init, run, lambda result: result[2][-1])
-        if extra:
+        if escapes:
             best = escape(learn, penalized, best, k, escapes, tol)
         (self.components_, self.coefficients_, self.loss_history_, self.n_iter_,
          self.loss_) = best

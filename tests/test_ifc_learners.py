@@ -147,8 +147,9 @@ def test_continuation_does_not_apply_to_init_arrays_positive_l1_or_other_d_steps
     rng = np.random.default_rng(15)
     dictionary, _, stats = _tasks(rng, 60, 3, starts_per_task=2)
     start = dictionary + 0.1 * rng.standard_normal(dictionary.shape)
-    for params in ({"init": start}, {"positive": True, "ridge": 1e-9}, {"l1": 1e-3},
-                   {"d_step": "exact"}):
+    # An init array's fit does try the escapes (below); without them it runs at K alone.
+    for params in ({"init": start, "escapes": ()}, {"positive": True, "ridge": 1e-9},
+                   {"l1": 1e-3}, {"d_step": "exact"}):
         fits = [DictionaryLearner(FEATURES, 3, lam=LAM, max_iter=30, overparam=p,
                                   **params).fit(stats) for p in (0, 4)]
         assert fits[0].components_.tobytes() == fits[1].components_.tobytes()
@@ -179,6 +180,26 @@ def test_escapes_leave_the_minimum_the_continuation_stops_in():
     assert model.loss_ < 1e-12 * stats.yy.sum()
     assert np.degrees(principal_angles(dictionary, model.components_)).max() < 0.5
     assert model.n_iter_ > alone.n_iter_
+
+
+def test_a_fit_from_an_init_array_escapes_the_minimum_it_starts_in():
+    # The full learner's fit ridge 1e-12 (eval.paper.tuning.FIT_RIDGES) continues a fit at
+    # 1e-8. Measured on 40 such data sets, BLAS on one thread: at K alone the continued fit
+    # stops more than 10° off on 8 (seed 0: 58°, 1.9e-10 of ‖Y‖²); with the escapes on 2.
+    from ifc_bench.eval.blas import one_blas_thread
+    dictionary, stats = _default_mixtures(0)
+    ridge = stats.relative_ridge(1e-12)
+    with one_blas_thread():
+        start = DictionaryLearner(FEATURES, 6, ridge=stats.relative_ridge(1e-8)).fit(stats)
+        alone = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
+                                  escapes=()).fit(stats)
+        model = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_).fit(stats)
+        no_room = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
+                                    overparam=0).fit(stats)
+    assert np.degrees(principal_angles(dictionary, alone.components_)).max() > 45
+    assert model.loss_ < 1e-12 * stats.yy.sum() < alone.loss_
+    assert np.degrees(principal_angles(dictionary, model.components_)).max() < 0.5
+    assert no_room.components_.tobytes() == alone.components_.tobytes()
 
 
 def test_an_escape_is_kept_only_if_its_objective_is_lower():

@@ -41,8 +41,8 @@ def _full(features, stats, config: Config, lam, roughness):
 
 def _polished(features, stats, fitted, lam, fit_ridge, config: Config):
     """The full learner's fit ``fitted`` (``_full``), continued at the relative A-step ridge
-    ``fit_ridge`` when that is not the configuration's ``coef_ridge`` (``tuning.FIT_RIDGES``):
-    the same tuple, its learner's ``n_iter_`` counting both fits."""
+    ``fit_ridge`` when that is not the configuration's ``coef_ridge`` (``tuning.FIT_RIDGES``),
+    with the learner's escapes: the same tuple, its learner's ``n_iter_`` counting both fits."""
     if fit_ridge == config.coef_ridge:
         return fitted
     model = fitted[2]

@@ -31,10 +31,10 @@ EM_ITER = 200
 FIT_RIDGES = (1e-8, 1e-12)
 """The relative A-step ridge the full learner's fit ends at. The fit runs at the
 configuration's ``coef_ridge`` (by default 1e-8, the first), which keeps its continuation
-determinate; any other value continues it from there (``fitting._polished``). Noise-free, at
-the ``--quick`` sizes, 1e-8 leaves one direction of the span 0.6–5.8° off (the ridge trades
-loss for smaller coefficients); continued at 1e-12 the span is within 0.01° of the
-demonstrator's."""
+determinate; any other value continues it from there, escapes included (``fitting._polished``).
+Noise-free, at the ``--quick`` sizes, 1e-8 leaves one direction of the span 0.6–5.8° off (the
+ridge trades loss for smaller coefficients); continued at 1e-12 the span is within 0.01° of
+the demonstrator's, where the escapes get the continued fit out of the minimum it starts in."""
 
 GRIDS = {
     "flat": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
