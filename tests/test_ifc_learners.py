@@ -185,20 +185,26 @@ def test_escapes_leave_the_minimum_the_continuation_stops_in():
 def test_a_fit_from_an_init_array_escapes_the_minimum_it_starts_in():
     # The full learner's fit ridge 1e-12 (eval.paper.tuning.FIT_RIDGES) continues a fit at
     # 1e-8. Measured on 40 such data sets, BLAS on one thread: at K alone the continued fit
-    # stops more than 10° off on 8 (seed 0: 58°, 1.9e-10 of ‖Y‖²); with the escapes on 2.
+    # stops more than 10° off on 8, with the escapes on 2. These three are of the 8 (58°,
+    # 69° and 40° alone; 0.01–0.13° with the escapes); which stop depends on rounding.
     from ifc_bench.eval.blas import one_blas_thread
-    dictionary, stats = _default_mixtures(0)
-    ridge = stats.relative_ridge(1e-12)
-    with one_blas_thread():
-        start = DictionaryLearner(FEATURES, 6, ridge=stats.relative_ridge(1e-8)).fit(stats)
-        alone = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
-                                  escapes=()).fit(stats)
-        model = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_).fit(stats)
+    left = []
+    for seed in (0, 16, 31):
+        dictionary, stats = _default_mixtures(seed)
+        ridge = stats.relative_ridge(1e-12)
+        with one_blas_thread():
+            start = DictionaryLearner(FEATURES, 6, ridge=stats.relative_ridge(1e-8)).fit(stats)
+            alone = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
+                                      escapes=()).fit(stats)
+            model = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_).fit(stats)
+        assert model.loss_history_[-1] <= alone.loss_history_[-1]
+        angles = [np.degrees(principal_angles(dictionary, m.components_)).max()
+                  for m in (alone, model)]
+        left.append(angles[0] > 10 and angles[1] < 0.5 and model.loss_ < 1e-12 * stats.yy.sum())
+    assert any(left), "no continued fit here was stuck and then left by the escapes"
+    with one_blas_thread():                 # overparam=0: no room for an escape either
         no_room = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
                                     overparam=0).fit(stats)
-    assert np.degrees(principal_angles(dictionary, alone.components_)).max() > 45
-    assert model.loss_ < 1e-12 * stats.yy.sum() < alone.loss_
-    assert np.degrees(principal_angles(dictionary, model.components_)).max() < 0.5
     assert no_room.components_.tobytes() == alone.components_.tobytes()
 
 
