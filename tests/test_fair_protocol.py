@@ -13,9 +13,9 @@ from ifc_bench.eval.paper.fitting import _full, _polished, _refined
 from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
                                          candidates, refinements, validation_split)
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
-from ifc_bench.ifc import (CoefficientPrior, RBFFeatures, demo_stats, first_order_rollout,
-                 infer_coefficients, infer_with_prior, mix, policy_metric, principal_angles,
-                 state_grid)
+from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, RBFFeatures, demo_stats,
+                           first_order_rollout, infer_coefficients, infer_with_prior, mix,
+                           policy_metric, principal_angles, state_grid)
 from ifc_bench.ifc.em import em_dictionary
 
 
@@ -65,11 +65,13 @@ def test_the_settings_tried_after_a_fit_repeat_none_and_release_only_a_prior_the
         keys = [tuple(sorted(s.items())) for s in settings]
         assert len(set(keys)) == len(keys)
         assert all(set(s) | {"roughness", "prior_scale"} == set(GRIDS["full"]) for s in settings)
-        for ridge in FIT_RIDGES:
-            assert {"fit_ridge": ridge, "em_iter": 0, "em_roughness": 1} in settings
+        for ridge in FIT_RIDGES:           # a fit with the roughness prior ends at the first
+            ended = {"fit_ridge": ridge, "em_iter": 0, "em_roughness": 1} in settings
+            assert ended == (ridge == first or roughness == 0)
             assert {"fit_ridge": ridge, "em_iter": 0, "em_roughness": 0} not in settings
         released = {"fit_ridge": first, "em_iter": EM_ITER, "em_roughness": 0} in settings
         assert released == (roughness > 0)
+        # EM starts from the first ridge's fit only
         assert not any(s["em_iter"] and s["fit_ridge"] == smaller for s in settings)
 
 
@@ -91,6 +93,33 @@ def test_a_fit_continued_at_a_smaller_ridge_recovers_the_span_noise_free():
     before = principal_angles(dictionary, fitted[0], metric).max()
     after = principal_angles(dictionary, continued[0], metric).max()
     assert after < 0.1 * before
+
+
+@pytest.mark.slow  # measured over 5 s (README, Tests)
+def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
+    # Measured on 40 data sets _stats(30, 0.0, seed), BLAS on one thread: ended at 1e-12, the
+    # fit continued from 1e-8 stopped more than 5° off on 2 (seeds 24 and 34: 52° and 74°),
+    # one run at 1e-12 from the flat start on 3 (7, 10 and 25: 78–89°), and the lower
+    # objective of the two on none (at most 0.67°).
+    # Which fits stop depends on rounding, so the test asks that each kind stops on one here.
+    from ifc_bench.eval.blas import one_blas_thread
+    config = Config(n_init=1)
+    stuck = {"continued": False, "direct": False}
+    for seed in (7, 24, 34):
+        features, dictionary, _, stats = _stats(30, 0.0, seed)
+        ridge = stats.relative_ridge(FIT_RIDGES[1])
+        with one_blas_thread():
+            fitted = _full(features, stats, config, 1.0, 0.0)
+            ended = _polished(features, stats, fitted, 1.0, FIT_RIDGES[1], config)[2]
+            fits = {"continued": DictionaryLearner(features, 6, ridge=ridge,
+                                                   init=fitted[0]).fit(stats),
+                    "direct": DictionaryLearner(features, 6, ridge=ridge).fit(stats)}
+        assert ended.loss_history_[-1] == min(m.loss_history_[-1] for m in fits.values())
+        for name, model in fits.items():
+            stuck[name] |= np.degrees(principal_angles(dictionary, model.components_)).max() > 10
+        assert np.degrees(principal_angles(dictionary, ended.components_)).max() < 1
+        assert ended.loss_ < 1e-12 * stats.yy.sum()
+    assert all(stuck.values()), f"not every kind of fit stopped off here: {stuck}"
 
 
 def test_released_em_starts_from_the_rough_fit_and_drops_its_prior():

@@ -40,16 +40,25 @@ def _full(features, stats, config: Config, lam, roughness):
 
 
 def _polished(features, stats, fitted, lam, fit_ridge, config: Config):
-    """The full learner's fit ``fitted`` (``_full``), continued at the relative A-step ridge
-    ``fit_ridge`` when that is not the configuration's ``coef_ridge`` (``tuning.FIT_RIDGES``),
-    with the learner's escapes: the same tuple, its learner's ``n_iter_`` counting both fits."""
+    """The full learner's fit ``fitted`` (``_full``) ended at the relative A-step ridge
+    ``fit_ridge`` when that is not the configuration's ``coef_ridge`` (``tuning.FIT_RIDGES``):
+    the lower objective of two fits at ``fit_ridge``, the fitted atoms continued there (with
+    the learner's escapes) and a fit run there from the flat start. The same tuple; a
+    continued fit's ``n_iter_`` counts both of its fits."""
     if fit_ridge == config.coef_ridge:
         return fitted
     model = fitted[2]
-    polish = DictionaryLearner(features, model.n_components, lam=lam,
-                               ridge=stats.relative_ridge(fit_ridge), roughness=model.roughness,
-                               init=model.components_).fit(stats)
+    ridge = stats.relative_ridge(fit_ridge)
+    polish = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
+                               roughness=model.roughness, init=model.components_).fit(stats)
     polish.n_iter_ += model.n_iter_
+    # Continued from 1e-8, the fit can stay in a minimum its escapes do not leave (--quick
+    # seed 6 noise-free: the split 29° off), where a run from the flat start reaches 0.23°;
+    # on other data the run from the flat start is the one that stops (README, Results).
+    direct = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
+                               roughness=model.roughness).fit(stats)
+    if direct.loss_history_[-1] < polish.loss_history_[-1]:
+        polish = direct
     return (polish.components_, CoefficientPrior.fit(stats, polish.components_,
                                                      polish.coefficients_), polish, fitted[3])
 
@@ -97,9 +106,10 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
                                         train.dictionary), position_noise=r)
         for roughness in GRIDS["full"]["roughness"]:
             fitted = _full(features, part, config, train.lam, roughness)
+            settings = refinements(roughness)
             ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
-                    for ridge in GRIDS["full"]["fit_ridge"]}
-            for em in refinements(roughness):
+                    for ridge in dict.fromkeys(em["fit_ridge"] for em in settings)}
+            for em in settings:
                 val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
                                                 em["em_roughness"]),
                                fixed={"roughness": roughness, **em}, position_noise=r)

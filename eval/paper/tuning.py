@@ -31,10 +31,12 @@ EM_ITER = 200
 FIT_RIDGES = (1e-8, 1e-12)
 """The relative A-step ridge the full learner's fit ends at. The fit runs at the
 configuration's ``coef_ridge`` (by default 1e-8, the first), which keeps its continuation
-determinate; any other value continues it from there, escapes included (``fitting._polished``).
+determinate; any other value ends it there, by the lower objective of the fit continued from
+its atoms (escapes included) and one run there from the flat start (``fitting._polished``).
 Noise-free, at the ``--quick`` sizes, 1e-8 leaves one direction of the span 0.6–5.8° off (the
-ridge trades loss for smaller coefficients); continued at 1e-12 the span is within 0.01° of
-the demonstrator's, where the escapes get the continued fit out of the minimum it starts in."""
+ridge trades loss for smaller coefficients); ended at 1e-12 the span is within 0.01° of the
+demonstrator's. Only a fit without the roughness prior is ended at another ridge
+(``refinements``): the prior, at 1e-3 of the Grams or more, outweighs either ridge."""
 
 GRIDS = {
     "flat": {"ridge": (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1)},
@@ -77,15 +79,19 @@ def refinements(roughness):
     (the default sizes, roughness 1e-3) EM without the prior reached the likelihood that EM
     from the demonstrator's own atoms reaches (71,408, against 71,373 with it).
 
-    Settings that repeat another (no EM; no roughness to drop) are left out, and EM starts
-    from the fit at the first ``fit_ridge`` only, which bounds the EM runs.
+    Settings that repeat another (no EM; no roughness to drop) are left out. EM starts from
+    the fit at the first ``fit_ridge`` only, which bounds the EM runs, and so does a fit with
+    the roughness prior, which outweighs the ridge: in the 10-seed sweeps of the slider and
+    the arm and the 20-seed ``--quick`` one, noise-free, a smaller ridge was chosen only
+    without the prior.
     """
     grid = GRIDS["full"]
     first = grid["fit_ridge"][0]
     return [{"fit_ridge": ridge, "em_iter": em_iter, "em_roughness": keep}
             for ridge in grid["fit_ridge"] for em_iter in grid["em_iter"]
             for keep in grid["em_roughness"]
-            if (keep or (em_iter and roughness)) and (ridge == first or not em_iter)]
+            if (keep or (em_iter and roughness))
+            and (ridge == first or not (em_iter or roughness))]
 
 
 def best_params(rows):
