@@ -100,7 +100,7 @@ def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
     # Measured on 40 data sets _stats(30, 0.0, seed), BLAS on one thread: ended at 1e-12, the
     # fit continued from 1e-8 stopped more than 5° off on 2 (seeds 24 and 34: 52° and 74°),
     # one run at 1e-12 from the flat start on 3 (7, 10 and 25: 78–89°), and the lower
-    # objective of the two on none (at most 0.67°).
+    # objective of the two on none (at most 2.3°).
     # Which fits stop depends on rounding, so the test asks that each kind stops on one here.
     from ifc_bench.eval.blas import one_blas_thread
     config = Config(n_init=1)
