@@ -49,18 +49,17 @@ def _polished(features, stats, fitted, lam, fit_ridge, config: Config):
         return fitted
     model = fitted[2]
     ridge = stats.relative_ridge(fit_ridge)
-    polish = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
-                               roughness=model.roughness, init=model.components_).fit(stats)
-    polish.n_iter_ += model.n_iter_
+    continued = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
+                                  roughness=model.roughness, init=model.components_).fit(stats)
+    continued.n_iter_ += model.n_iter_
     # Continued from 1e-8, the fit can stay in a minimum its escapes do not leave (--quick
     # seed 6 noise-free: the split 29° off), where a run from the flat start reaches 0.23°;
     # on other data the run from the flat start is the one that stops (README, Results).
     direct = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
                                roughness=model.roughness).fit(stats)
-    if direct.loss_history_[-1] < polish.loss_history_[-1]:
-        polish = direct
-    return (polish.components_, CoefficientPrior.fit(stats, polish.components_,
-                                                     polish.coefficients_), polish, fitted[3])
+    kept = min((continued, direct), key=lambda m: m.loss_history_[-1])   # the first on ties
+    return (kept.components_, CoefficientPrior.fit(stats, kept.components_, kept.coefficients_),
+            kept, fitted[3])
 
 
 def _refined(stats, fitted, em_iter, em_roughness=1):
