@@ -41,11 +41,13 @@ generalized least squares' copy of the design (``ifc.demo_stats(position_noise=)
 
 
 WORKER_BASE = 170 * 2**20
-"""A fitting process's interpreter and libraries, in bytes: spawned to fit one noise level
-(``paper.fit_models(workers=...)``), it peaked (``ru_maxrss`` of the children) at 132 MB at
-the ``--quick`` sizes on one machine and 168 MB on another, and on the second at
-N = T = 400 at 358 MB by least squares alone and 409 MB with the default noise models
-(``worker_bytes``: 384 and 445 MB)."""
+"""A fitting process's interpreter and libraries, in bytes. Measured (``ru_maxrss`` of the
+children) when each process fitted a whole noise level under every noise model
+(``paper.fit_models(workers=...)``): 132 MB at the ``--quick`` sizes on one machine and
+168 MB on another, and on the second at N = T = 400 358 MB by least squares alone and
+409 MB with the default noise models (``worker_bytes``: 384 and 445 MB). Each process
+validates one noise model of a level at a time, with that model's design alone, so those
+peaks bound its own."""
 
 
 def _per_transition(config: Config, base):
@@ -62,8 +64,8 @@ def estimate_bytes(config: Config) -> int:
 
 
 def worker_bytes(config: Config) -> int:
-    """The estimated peak of one process fitting a noise level of ``config``, in bytes: its
-    base and the design of the N × T training transitions."""
+    """The estimated peak of one fitting process of ``config``, in bytes: its base and the
+    design of the N × T training transitions."""
     return int(WORKER_BASE + _per_transition(config, PER_TRAIN_TRANSITION)
                * config.n_train * config.n_steps)
 
@@ -124,14 +126,15 @@ def memory_refusal(config: Config, available=None):
             f"expected a smaller --n-train, --n-steps or --n-test")
 
 
-def fit_workers(config: Config, cores, available=None) -> int:
-    """How many processes to fit ``config``'s noise levels in: the most, up to ``cores`` and
-    to the number of levels, whose estimate (the run's, plus ``worker_bytes`` per process)
-    fits the ``available`` bytes; 1 if none does."""
+def fit_workers(config: Config, cores, tasks, available=None) -> int:
+    """How many processes to fit ``config``'s ``tasks`` in (``paper.fit_tasks``: one per
+    noise level and noise model): the most, up to ``cores`` and to ``tasks``, whose estimate
+    (the run's, plus ``worker_bytes`` per process) fits the ``available`` bytes; 1 if none
+    does."""
     available = available_bytes() if available is None else available
     run = estimate_bytes(config)
     per_worker = worker_bytes(config)
-    for workers in range(min(cores, len(config.noise_levels)), 1, -1):
+    for workers in range(min(cores, tasks), 1, -1):
         if available is None or run + workers * per_worker <= available:
             return workers
     return 1

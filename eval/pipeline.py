@@ -15,7 +15,7 @@ from .dataset import DemoDataset
 from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
 from .memory import fit_workers
-from .paper import PAPER, evaluate, fit_models, samples_header
+from .paper import PAPER, evaluate, fit_models, fit_tasks, samples_header
 from .primitives import sample_mixtures
 from .processes import usable_cores
 from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
@@ -67,10 +67,11 @@ def record(config: Config, body=None, demonstrator: DemonstratorDictionary | Non
 
 
 def fit(dataset: DemoDataset, config: Config, progress=None):
-    """Fit the learners at every noise level, the levels in parallel on this machine's cores
-    as its memory allows (``memory.fit_workers``); returns the list ``fit_models`` gives,
-    the same bits with any number of processes."""
-    return fit_models(dataset, config, progress, workers=fit_workers(config, usable_cores()))
+    """Fit the learners at every noise level, their validation tasks in parallel on this
+    machine's cores as its memory allows (``memory.fit_workers``); returns the list
+    ``fit_models`` gives, the same bits with any number of processes."""
+    return fit_models(dataset, config, progress,
+                      workers=fit_workers(config, usable_cores(), fit_tasks(config)))
 
 
 def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, body=None):

@@ -1,9 +1,11 @@
 """Work spread over processes of this machine: results in order, Ctrl-C stops them all.
 
 The processes are spawned, not forked, so none inherits a MuJoCo context or a BLAS thread
-pool; each runs its task with BLAS on one thread, as the parent does (``blas``), so the
-results are the bits the parent would have computed itself. Each task has a process of its
-own, so a process that dies (killed for memory, say) is an error here, never a wait.
+pool; each runs its tasks with BLAS on one thread, as the parent does (``blas``), so the
+results are the bits the parent would have computed itself. A process takes its next task
+when it has sent the last one's result, so many small tasks cost one spawn (and its imports,
+over a second) per process, not per task; the parent watches every busy process, so one that
+dies (killed for memory, say) is an error here, never a wait.
 """
 
 from __future__ import annotations
@@ -32,30 +34,33 @@ def usable_cores() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
-def _task(tasks, results, function, talks):
+def _serve(tasks, results, function, talks):
+    """A worker's loop: run ``function`` on each argument tuple that arrives, until its pipe
+    is closed, and send back each outcome (and, if ``talks``, its messages first)."""
     # The parent sees Ctrl-C and terminates the workers; they print nothing of their own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        args = tasks.recv()
-    except EOFError:                               # the parent stopped before sending
-        return
-    tasks.close()
     kwargs = {"say": lambda message: results.send((None, message))} if talks else {}
-    try:
-        with one_blas_thread():
-            outcome = (True, function(*args, **kwargs))
-    except Exception as exc:                       # raised again in the parent
-        outcome = (False, exc)
-    try:
-        results.send(outcome)
-    except Exception:                              # an exception that does not pickle
-        results.send((False, RuntimeError(traceback.format_exc())))
+    while True:
+        try:
+            args = tasks.recv()
+        except EOFError:                           # no task left, or the parent stopped
+            break
+        try:
+            with one_blas_thread():
+                outcome = (True, function(*args, **kwargs))
+        except Exception as exc:                   # raised again in the parent
+            outcome = (False, exc)
+        try:
+            results.send(outcome)
+        except Exception:                          # an exception that does not pickle
+            results.send((False, RuntimeError(traceback.format_exc())))
+    tasks.close()
     results.close()
 
 
 def _start(context, function, talks):
-    """A process that will run ``function`` on the arguments ``_send`` gives it: the process,
-    the end its outcome arrives on, and the end its arguments go in.
+    """A process that will run ``function`` on each argument tuple ``_send`` gives it: the
+    process, the end its outcomes arrive on, and the end its arguments go in.
 
     The arguments go through a pipe once it runs, not with the process object: CPython
     writes that to the new process while still holding the pipe's other end, so a process
@@ -63,7 +68,7 @@ def _start(context, function, talks):
     """
     task_out, task_in = context.Pipe(duplex=False)
     result_out, result_in = context.Pipe(duplex=False)
-    process = context.Process(target=_task, daemon=True,
+    process = context.Process(target=_serve, daemon=True,
                               args=(task_out, result_in, function, talks))
     # Started with SIGINT blocked, a mask that fork and exec keep: a Ctrl-C while it imports
     # prints nothing there, and one here waits until the mask is restored, then is raised.
@@ -78,7 +83,8 @@ def _start(context, function, talks):
 
 
 def _send(task_in, args):
-    """Give a started process its arguments; it reads them once its imports are done."""
+    """Give a started process its next arguments; it reads them once its imports, or its
+    last task, are done."""
     try:
         task_in.send(args)
     except OSError:                                # it died first: its sentinel tells
@@ -87,13 +93,14 @@ def _send(task_in, args):
 
 def map_in_processes(function, arguments, workers, on_message=None):
     """``function(*args)`` for each tuple of ``arguments``, in up to ``workers`` spawned
-    processes at a time; yields the results in the order of ``arguments``.
+    processes, each taking the next task as it finishes one; yields the results in the order
+    of ``arguments``.
 
     With ``on_message``, the tasks run as ``function(*args, say=say)``, and each message a
     task says reaches ``on_message(index, message)`` here as it is said (index: the task's
     place in ``arguments``).
 
-    A task's exception is raised here, and ``ProcessDied`` if its process ends without a
+    A task's exception is raised here, and ``ProcessDied`` if its process ends without its
     result. On any exception in the parent, Ctrl-C included, or if the caller stops early,
     the running processes are terminated before it propagates.
     """
@@ -103,27 +110,21 @@ def map_in_processes(function, arguments, workers, on_message=None):
     # it unblocks SIGINT on its way out, so a worker started then could die of a Ctrl-C
     # while it imports: it is started here, before any SIGINT is blocked.
     multiprocessing.resource_tracker.ensure_running()
-    running, done, started, given = {}, {}, 0, 0
+    busy = {}          # task index → (process, its outcomes' end, its arguments' end)
+    idle = []          # processes whose last task is done and who were given no other
+    done, next_task, given = {}, 0, 0
     try:
+        # Start every process first, so that their imports overlap, then send each its first
+        # task (a send waits until that process is ready to read).
+        while next_task < len(arguments) and len(busy) < max(workers, 1):
+            busy[next_task] = _start(context, function, on_message is not None)
+            next_task += 1
+        for index, (_, _, task_in) in list(busy.items()):
+            _send(task_in, arguments[index])
         while given < len(arguments):
-            # Start every free slot's process first, so that their imports overlap, then
-            # send each its arguments (a send waits until that process is ready to read).
-            batch = []
-            try:
-                while started < len(arguments) and len(running) < max(workers, 1):
-                    process, receive, task_in = _start(context, function,
-                                                       on_message is not None)
-                    running[started] = process, receive
-                    batch.append((task_in, arguments[started]))
-                    started += 1
-                for task_in, args in batch:
-                    _send(task_in, args)
-            finally:
-                for task_in, _ in batch:             # sent, or unsent if interrupted: it ends
-                    task_in.close()
             multiprocessing.connection.wait(
-                [w for process, receive in running.values() for w in (receive, process.sentinel)])
-            for index, (process, receive) in list(running.items()):
+                [w for process, receive, _ in busy.values() for w in (receive, process.sentinel)])
+            for index, (process, receive, task_in) in list(busy.items()):
                 if receive.poll():
                     try:
                         ok, value = receive.recv()
@@ -136,23 +137,35 @@ def map_in_processes(function, arguments, workers, on_message=None):
                     continue
                 else:
                     ok, value = False, None
-                process.join()
-                receive.close()
-                del running[index]
+                del busy[index]
                 if not ok:
+                    task_in.close()
+                    process.join()
+                    receive.close()
                     raise value or ProcessDied(
                         f"a worker process (task {index + 1} of {len(arguments)}) ended with "
                         f"exit code {process.exitcode} before its result; if the machine ran "
                         f"out of memory, run fewer noise levels or smaller sizes")
                 done[index] = value
+                if next_task < len(arguments):
+                    busy[next_task] = process, receive, task_in
+                    _send(task_in, arguments[next_task])
+                    next_task += 1
+                else:
+                    task_in.close()                  # no task left: it ends
+                    idle.append((process, receive))
             while given in done:
                 yield done.pop(given)
                 given += 1
     except BaseException:
-        for process, _ in running.values():
+        for process, _, _ in busy.values():
             process.terminate()
         raise
     finally:
-        for process, receive in running.values():
+        for process, receive, task_in in busy.values():
+            task_in.close()
+            process.join()
+            receive.close()
+        for process, receive in idle:
             process.join()
             receive.close()

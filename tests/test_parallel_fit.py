@@ -1,6 +1,7 @@
 """The noise levels fitted in parallel processes: the same bits, memory-aware, stopped by Ctrl-C."""
 
 import dataclasses
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -14,7 +15,7 @@ from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.config import LEAST_SQUARES, QUICK, Config
 from ifc_bench.eval.memory import (PER_NOISE_MODEL_TRANSITION, PER_TRAIN_TRANSITION, WORKER_BASE,
                                    estimate_bytes, fit_workers, worker_bytes)
-from ifc_bench.eval.paper import fit_models
+from ifc_bench.eval.paper import fit_models, fit_tasks, fitting
 from ifc_bench.eval.pipeline import record
 from ifc_bench.eval.processes import ProcessDied, map_in_processes
 
@@ -43,6 +44,8 @@ def test_the_levels_fitted_in_two_processes_are_the_same_bits():
     said = []
     with one_blas_thread():                        # as every command fits, and each process
         serial = dict(_leaves(fit_models(dataset, config, said.append)))
+    # four validation tasks (2 levels × 2 noise models) in two processes; the caller's BLAS
+    # threads left as they are: fit_models fits on one thread itself
     messages = []
     parallel = dict(_leaves(fit_models(dataset, config, messages.append, workers=2)))
     assert serial.keys() == parallel.keys() and len(serial) > 50
@@ -56,6 +59,23 @@ def test_the_levels_fitted_in_two_processes_are_the_same_bits():
     for level in ("noise 0:", "noise 0.002:"):
         assert ([m for m in messages if m.startswith(level)]
                 == [m for m in said if m.startswith(level)])
+
+
+@pytest.mark.slow  # the first level's validation at the --quick sizes, in two processes
+def test_an_error_while_a_level_is_fitted_stops_the_processes(monkeypatch):
+    """The main process fits each level while the processes validate the next: an error
+    there (Ctrl-C, say) stops them at once, not when its traceback is let go."""
+    config = dataclasses.replace(Config(**QUICK), noise_levels=(0.0, 0.002),
+                                 position_noise=(0.0, 100.0))
+    dataset = record(config)
+
+    def interrupted(*args, **kwargs):
+        assert len(multiprocessing.active_children()) == 2     # the second level's tasks
+        raise KeyboardInterrupt
+    monkeypatch.setattr(fitting, "_fit_level", interrupted)
+    with pytest.raises(KeyboardInterrupt) as caught:
+        fit_models(dataset, config, workers=2)
+    assert caught.traceback and not multiprocessing.active_children()
 
 
 def _say_then_wait(path, say):
@@ -83,16 +103,21 @@ def test_a_task_s_messages_arrive_while_it_runs(tmp_path):
                              (1, f"waiting for {tmp_path / 'b'}")]
 
 
-def test_fit_workers_follows_the_cores_the_levels_and_the_memory():
-    config = Config()                                      # three noise levels
+def test_fit_workers_follows_the_cores_the_tasks_and_the_memory():
+    config = Config()                      # three noise levels × three noise models: 9 tasks
     plenty = 64 * 2**30
-    assert fit_workers(config, cores=2, available=plenty) == 2
-    assert fit_workers(config, cores=16, available=plenty) == 3
-    assert fit_workers(config, cores=1, available=plenty) == 1
-    assert fit_workers(dataclasses.replace(config, noise_levels=(0.0,)), 4, plenty) == 1
+    tasks = fit_tasks(config)
+    assert tasks == 9
+    assert fit_workers(config, 2, tasks, available=plenty) == 2
+    assert fit_workers(config, 16, tasks, available=plenty) == 9
+    assert fit_workers(config, 1, tasks, available=plenty) == 1
+    one_level = dataclasses.replace(config, noise_levels=(0.0,))
+    assert fit_tasks(one_level) == 3 and fit_workers(one_level, 4, 3, plenty) == 3
+    plain = dataclasses.replace(one_level, position_noise=LEAST_SQUARES)
+    assert fit_tasks(plain) == 1 and fit_workers(plain, 4, 1, plenty) == 1
     two = estimate_bytes(config) + 2 * worker_bytes(config)
-    assert fit_workers(config, cores=4, available=two) == 2
-    assert fit_workers(config, cores=4, available=two - 1) == 1
+    assert fit_workers(config, 4, tasks, available=two) == 2
+    assert fit_workers(config, 4, tasks, available=two - 1) == 1
 
 
 def test_the_noise_models_count_in_the_memory_estimates():
@@ -110,8 +135,8 @@ def test_the_noise_models_count_in_the_memory_estimates():
     assert worker_bytes(one_model) == worker_bytes(noisy)
     # where a second worker's share does not fit, the levels are fitted in one process
     room = estimate_bytes(noisy) + 2 * worker_bytes(plain)
-    assert fit_workers(plain, cores=2, available=room) == 2
-    assert fit_workers(noisy, cores=2, available=room) == 1
+    assert fit_workers(plain, 2, fit_tasks(plain), available=room) == 2
+    assert fit_workers(noisy, 2, fit_tasks(noisy), available=room) == 1
 
 
 def test_the_processes_keep_the_order_and_raise_a_task_error():
@@ -122,9 +147,28 @@ def test_the_processes_keep_the_order_and_raise_a_task_error():
 
 def test_a_process_that_dies_is_an_error_not_a_wait():
     """A worker killed without a word (as the kernel kills one out of memory) ends the map
-    with ProcessDied naming its exit code; a pool would wait for it for ever."""
+    with ProcessDied naming its exit code and the task it was running; a pool that does
+    not watch its processes would wait for it for ever."""
     with pytest.raises(ProcessDied, match="task 1 of 1.*exit code 3"):
         list(map_in_processes(os._exit, [(3,)], workers=1))
+    with pytest.raises(ProcessDied, match="task 3 of 4.*exit code 5"):
+        list(map_in_processes(_pid_or_exit, [(0,), (0,), (5,), (0,)], workers=1))
+
+
+def _pid_or_exit(code):
+    """The process's id, or its death with exit code ``code`` if that is not 0."""
+    if code:
+        os._exit(code)
+    return os.getpid()
+
+
+def test_each_process_takes_task_after_task():
+    """Six tasks on two workers: two spawns (each over a second of imports), not six, and
+    every result in the order of its task."""
+    pids = list(map_in_processes(_pid_or_exit, [(0,)] * 6, workers=2))
+    assert len(pids) == 6 and len(set(pids)) == 2 and os.getpid() not in pids
+    assert list(map_in_processes(pow, [(2, k) for k in range(7)], workers=3)) == [
+        2**k for k in range(7)]
 
 
 def _workers_of(session):

@@ -83,7 +83,7 @@ def run_seeds(base, seeds, known, record_like, body_factory, progress=None):
         say(f"seeds: seed {seed}")
         config = dataclasses.replace(base, seed=seed)
         dataset = record_like(config)
-        levels, _ = evaluate(dataset, fit(dataset, config),      # the levels in parallel
+        levels, _ = evaluate(dataset, fit(dataset, config),      # validated in parallel
                              body_factory(dataset, config.n_steps), config)
         per_seed[seed] = _per_seed(levels)
     out = {"seeds": list(seeds), "per_seed": [per_seed[s] for s in seeds], "levels": []}

@@ -10,17 +10,20 @@ dictionary) the demonstrator's coefficients.
 
 from __future__ import annotations
 
+import contextlib
+
 from ifc_bench.ifc import CoefficientPrior, DictionaryFromCoefficients, DictionaryLearner, mix
 from ifc_bench.ifc.em import em_dictionary
 from ifc_bench.ifc.steps import a_step
 
+from ..blas import one_blas_thread
 from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
-from .tuning import GRIDS, Validation, refinements, validation_split
+from .tuning import GRIDS, Validation, best_params, refinements, validation_split
 
-__all__ = ["fit_messages", "fit_models"]
+__all__ = ["fit_messages", "fit_models", "fit_tasks"]
 
 
 def fit_messages(config: Config) -> int:
@@ -82,11 +85,13 @@ def _known(features, stats, coefficients, lam, dictionary=None):
     return dictionary, CoefficientPrior.fit(stats, dictionary, coefficients)
 
 
-def _tune(train: DemoDataset, features, stats, positions, config: Config, validation):
+def _tune(train: DemoDataset, features, stats, positions, config: Config, validation,
+          cloning=True):
     """Score every method's grid on the held-out demonstrations; returns ``Validation``.
 
     ``stats``: the training set's statistics under each noise model, ratio r → DemoStats;
-    every cost method is tried under each.
+    every cost method is tried under each. ``cloning``: score behavior cloning too (it has
+    no noise model).
     """
     fit, held = validation
     val = Validation(features, train.lam, {r: s[held] for r, s in stats.items()},
@@ -96,7 +101,8 @@ def _tune(train: DemoDataset, features, stats, positions, config: Config, valida
     for method in ("flat", "flat_roughness"):
         for r in parts:
             val.try_method(method, position_noise=r)
-    val.try_method("behavior_cloning")
+    if cloning:
+        val.try_method("behavior_cloning")
     for r, part in parts.items():
         val.try_method("from_coefficients",
                        _known(features, part, train.coefficients[fit], train.lam),
@@ -122,20 +128,42 @@ def _messages(noise, n_held):
             f"noise {noise:g}: full dictionary learner (4.2)")
 
 
-def _fit_level(train: DemoDataset, config: Config, level_index, split, say=None):
-    """``fit_models``'s dict for noise level ``level_index``; ``say`` takes its messages."""
+def _tune_model(train: DemoDataset, config: Config, level_index, split, model, say=None):
+    """Noise level ``level_index``'s validation table (method → rows) for noise model
+    ``model``, the index of its ratio r in ``Config.position_noise``; the first model's
+    table has behavior cloning's rows too, and says the level's first message."""
+    noise = config.noise_levels[level_index]
+    r = config.position_noise[model]
+    if model == 0 and say is not None:
+        say(_messages(noise, len(split[1]))[0])
+    positions = observed_train(train, noise, level_index, config.seed)
+    stats = train_stats(train, noise, level_index, config.seed, response_of(train), positions, r)
+    return _tune(train, train.make_features(), {r: stats}, positions, config, split,
+                 cloning=model == 0).table
+
+
+def _merged(tables):
+    """One level's validation table from its noise models' (``_tune_model``, in the order of
+    ``Config.position_noise``): each method's rows model after model, the methods in the
+    first table's order, which are the order ``_tune`` tries them in under all models."""
+    return {method: [row for table in tables for row in table.get(method, ())]
+            for method in tables[0]}
+
+
+def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None):
+    """``fit_models``'s dict for noise level ``level_index``, whose validation ``table``
+    (``_merged``) has chosen every method's setting; ``say`` takes its messages."""
     say = say or (lambda message: None)
     noise = config.noise_levels[level_index]
-    messages = _messages(noise, len(split[1]))
+    messages = _messages(noise, 0)
     features = train.make_features()
     response = response_of(train)
     positions = observed_train(train, noise, level_index, config.seed)
-    by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions, r)
-                for r in config.position_noise}
-    say(messages[0])
-    val = _tune(train, features, by_model, positions, config, split)
-    chosen = {method: val.best(method) for method in val.table}
+    chosen = {method: dict(best_params(rows)) for method, rows in table.items()}
     # each cost method is fitted under the noise model it chose
+    by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions, r)
+                for r in dict.fromkeys(params["position_noise"] for params in chosen.values()
+                                       if "position_noise" in params)}
     stats_of = {method: by_model[params["position_noise"]]
                 for method, params in chosen.items() if "position_noise" in params}
     say(messages[1])
@@ -158,7 +186,7 @@ def _fit_level(train: DemoDataset, config: Config, level_index, split, say=None)
                                train.lam, train.dictionary)[1]}
     return {"from_coefficients": d_coef, "full": d_full,
             "from_coefficients_first_order": first_order.components_,
-            "priors": priors, "hyperparameters": chosen, "validation": val.table,
+            "priors": priors, "hyperparameters": chosen, "validation": table,
             "loss": loss, "relative_loss": loss / float(stats.yy.sum()), "n_iter": full.n_iter_}
 
 
@@ -175,16 +203,43 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
     - the full learner's ``loss`` L(D, A*(D)) of eq. 5 at its final D, ``relative_loss``
       (÷ ‖Y‖²) and ``n_iter``, the alternating fit's iterations.
 
-    The levels are independent: with ``workers`` > 1 they are fitted in that many spawned
-    processes (``processes.map_in_processes``), whose messages arrive as they are said, the
-    levels' interleaved. The results are the same bits either way.
+    Validation is most of the work, and each level's is split by noise model
+    (``fit_tasks``): with ``workers`` > 1 those tasks run in that many spawned processes
+    (``processes.map_in_processes``), whose messages arrive as they are said, the levels'
+    interleaved. Each level's learners are fitted here as soon as its tasks are done, while
+    the processes go on with the next levels'. Everything runs with BLAS on one thread, as
+    in the processes, so the results are the same bits either way, whatever the caller's
+    BLAS threads.
     """
     say = progress or (lambda message: None)
     # the full learner fits K atoms, the 4.1 learner and the oracle the demonstrator's K_demo
     split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
                              min_fit=max(config.n_components, train.dictionary.shape[1]))
-    levels = range(len(config.noise_levels))
-    if workers <= 1 or len(levels) < 2:
-        return [_fit_level(train, config, i, split, say) for i in levels]
-    return list(map_in_processes(_fit_level, [(train, config, i, split) for i in levels],
-                                 workers, on_message=lambda index, message: say(message)))
+    tasks = [(train, config, level, split, model) for level, model in _tasks(config)]
+    levels, tables = [], []
+    with one_blas_thread():
+        if workers <= 1 or len(tasks) < 2:
+            validated = (_tune_model(*task, say=say) for task in tasks)
+        else:
+            validated = map_in_processes(_tune_model, tasks, workers,
+                                         on_message=lambda index, message: say(message))
+        # closed on any exception here, Ctrl-C included: that stops the processes at once
+        with contextlib.closing(validated):
+            for table in validated:                   # in the order of the tasks
+                tables.append(table)
+                if len(tables) == len(config.position_noise):
+                    levels.append(_fit_level(train, config, len(levels), _merged(tables), say))
+                    tables = []
+    return levels
+
+
+def _tasks(config: Config):
+    """The validation tasks of ``fit_models``, (noise level, noise model) index pairs."""
+    return [(level, model) for level in range(len(config.noise_levels))
+            for model in range(len(config.position_noise))]
+
+
+def fit_tasks(config: Config) -> int:
+    """How many validation tasks ``fit_models`` spreads over its processes: one per noise
+    level and noise model."""
+    return len(_tasks(config))
