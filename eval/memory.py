@@ -44,7 +44,7 @@ WORKER_BASE = 170 * 2**20
 """A fitting process's interpreter and libraries, in bytes. Measured (``ru_maxrss`` of the
 children) when each process fitted a whole noise level under every noise model
 (``paper.fit_models(workers=...)``): 132 MB at the ``--quick`` sizes on one machine and
-168 MB on another, and on the second at N = T = 400 358 MB by least squares alone and
+168 MB on another, and on the second, at N = T = 400, 358 MB by least squares alone and
 409 MB with the default noise models (``worker_bytes``: 384 and 445 MB). Each process
 validates one noise model of a level at a time, with that model's design alone, so those
 peaks bound its own."""

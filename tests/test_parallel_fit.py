@@ -1,4 +1,4 @@
-"""The noise levels fitted in parallel processes: the same bits, memory-aware, stopped by Ctrl-C."""
+"""Validation fitted in parallel processes: the same bits, memory-aware, stopped by Ctrl-C."""
 
 import dataclasses
 import multiprocessing
