@@ -6,10 +6,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
 from ifc_bench.eval.paper.methods import COST_METHODS
-from ifc_bench.eval.paper.fitting import _full, _polished, _refined
+from ifc_bench.eval.paper.fitting import FINAL_STARTS, _full, _polished, _refined
 from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
                                          candidates, refinements, validation_split)
 from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
@@ -186,6 +187,46 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     again, = fit_models(dataset, dataclasses.replace(config, n_test=9, n_new_starts=3))
     assert again["hyperparameters"] == level["hyperparameters"]
     np.testing.assert_array_equal(again["full"], level["full"])
+
+
+def test_more_starts_never_keep_a_higher_objective():
+    """``FINAL_STARTS``: a fit of n starts runs the n starts of a fit of fewer first, the
+    same draws of the same seed, so its best run is never worse; under noise, where the
+    objective has many minima, it is sometimes better."""
+    lower = 0
+    with one_blas_thread():                        # as every command fits: 0.2 s a start
+        for seed in range(3):
+            features, _, _, stats = _stats(30, 0.0005, seed)
+            few, many = (DictionaryLearner(features, 6, ridge=stats.relative_ridge(1e-8),
+                                           n_init=n, escapes=(), random_state=seed).fit(stats)
+                         for n in (1, FINAL_STARTS))
+            assert many.loss_history_[-1] <= few.loss_history_[-1], seed
+            lower += many.loss_history_[-1] < few.loss_history_[-1]
+    assert lower >= 1
+
+
+@pytest.mark.slow  # measured over 5 s (README, Tests)
+def test_the_final_fit_runs_more_starts_than_validation(monkeypatch):
+    """Each validation fit of the full learner runs ``n_init`` starts, its fit on all the
+    training demonstrations ``FINAL_STARTS`` × ``n_init`` (the fits continued at another
+    ridge, ``_polished``, run one each)."""
+    from ifc_bench.eval.paper import fitting
+    from ifc_bench.eval.pipeline import record
+    config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
+                                 n_init=2, noise_levels=(0.001,), position_noise=(0.0,))
+    dataset = record(config)
+    seen = []
+
+    class Recorded(DictionaryLearner):
+        def fit(self, demonstrations):
+            seen.append((len(demonstrations), self.n_init))
+            return super().fit(demonstrations)
+    monkeypatch.setattr(fitting, "DictionaryLearner", Recorded)
+    fit_models(dataset, config)
+    held = round(config.validation_fraction * config.n_train)
+    assert {n for size, n in seen if size == config.n_train - held} == {1, config.n_init}
+    assert [n for size, n in seen if size == config.n_train and n > 1] == [
+        FINAL_STARTS * config.n_init]
 
 
 @pytest.mark.slow  # measured over 5 s (README, Tests)

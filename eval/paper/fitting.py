@@ -23,7 +23,14 @@ from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
 from .tuning import GRIDS, Validation, best_params, refinements, validation_split
 
-__all__ = ["fit_messages", "fit_models", "fit_tasks"]
+__all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
+
+FINAL_STARTS = 4
+"""The full learner's fit on all the training demonstrations runs ``FINAL_STARTS`` ×
+``Config.n_init`` starts, each validation fit ``n_init``: under noise its objective has many
+minima, which it ranks as the validation error does (README, Results), and the final fit is
+one per level where validation runs dozens. Its first ``n_init`` starts are those of a fit of
+``n_init``, so its best start, before the escapes, is never higher than that fit's."""
 
 
 def fit_messages(config: Config) -> int:
@@ -31,12 +38,14 @@ def fit_messages(config: Config) -> int:
     return len(_messages(0.0, 0)) * len(config.noise_levels)
 
 
-def _full(features, stats, config: Config, lam, roughness):
-    """The full learner's alternating fit (eq. 5 from trajectories alone), its prior, and the
-    penalized statistics it minimized: (D, prior, model, penalized)."""
+def _full(features, stats, config: Config, lam, roughness, starts=1):
+    """The full learner's alternating fit (eq. 5 from trajectories alone) from ``starts`` ×
+    ``config.n_init`` starts, its prior, and the penalized statistics it minimized:
+    (D, prior, model, penalized)."""
     model = DictionaryLearner(features, config.n_components, lam=lam,
                               ridge=stats.relative_ridge(config.coef_ridge), roughness=roughness,
-                              n_init=config.n_init, random_state=config.seed).fit(stats)
+                              n_init=starts * config.n_init,
+                              random_state=config.seed).fit(stats)
     return (model.components_, CoefficientPrior.fit(stats, model.components_,
                                                     model.coefficients_),
             model, stats.with_roughness(features, model.roughness_penalty_))
@@ -175,8 +184,9 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None)
     say(messages[2])
     stats = stats_of["full"]
     fitted_full = _polished(features, stats,
-                           _full(features, stats, config, train.lam, chosen["full"]["roughness"]),
-                           train.lam, chosen["full"]["fit_ridge"], config)
+                            _full(features, stats, config, train.lam, chosen["full"]["roughness"],
+                                  FINAL_STARTS),
+                            train.lam, chosen["full"]["fit_ridge"], config)
     full = fitted_full[2]
     d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
                                   chosen["full"]["em_roughness"])
