@@ -190,8 +190,8 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
 
 
 def test_more_starts_never_keep_a_higher_objective():
-    """``FINAL_STARTS``: a fit of n starts runs the n starts of a fit of fewer first, the
-    same draws of the same seed, so its best run is never worse; under noise, where the
+    """``FINAL_STARTS``: a fit of more starts runs those of a fit of fewer first, the same
+    draws of the same seed, so its best run is never worse; under noise, where the
     objective has many minima, it is sometimes better."""
     lower = 0
     with one_blas_thread():                        # as every command fits: 0.2 s a start
@@ -205,7 +205,6 @@ def test_more_starts_never_keep_a_higher_objective():
     assert lower >= 1
 
 
-@pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_the_final_fit_runs_more_starts_than_validation(monkeypatch):
     """Each validation fit of the full learner runs ``n_init`` starts, its fit on all the
     training demonstrations ``FINAL_STARTS`` × ``n_init`` (the fits continued at another
