@@ -94,42 +94,6 @@ def _known(features, stats, coefficients, lam, dictionary=None):
     return dictionary, CoefficientPrior.fit(stats, dictionary, coefficients)
 
 
-def _tune(train: DemoDataset, features, stats, positions, config: Config, validation,
-          cloning=True):
-    """Score every method's grid on the held-out demonstrations; returns ``Validation``.
-
-    ``stats``: the training set's statistics under each noise model, ratio r → DemoStats;
-    every cost method is tried under each. ``cloning``: score behavior cloning too (it has
-    no noise model).
-    """
-    fit, held = validation
-    val = Validation(features, train.lam, {r: s[held] for r, s in stats.items()},
-                     positions[held], train.commands[held], train.mask[held], train.dt,
-                     mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
-    parts = {r: s[fit] for r, s in stats.items()}
-    for method in ("flat", "flat_roughness"):
-        for r in parts:
-            val.try_method(method, position_noise=r)
-    if cloning:
-        val.try_method("behavior_cloning")
-    for r, part in parts.items():
-        val.try_method("from_coefficients",
-                       _known(features, part, train.coefficients[fit], train.lam),
-                       position_noise=r)
-        val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
-                                        train.dictionary), position_noise=r)
-        for roughness in GRIDS["full"]["roughness"]:
-            fitted = _full(features, part, config, train.lam, roughness)
-            settings = refinements(roughness)
-            ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
-                    for ridge in dict.fromkeys(em["fit_ridge"] for em in settings)}
-            for em in settings:
-                val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
-                                                em["em_roughness"]),
-                               fixed={"roughness": roughness, **em}, position_noise=r)
-    return val
-
-
 def _messages(noise, n_held):
     """The three progress messages of one noise level's fits, in the order they happen."""
     return (f"noise {noise:g}: every method's hyperparameters, on {n_held} held-out "
@@ -138,23 +102,47 @@ def _messages(noise, n_held):
 
 
 def _tune_model(train: DemoDataset, config: Config, level_index, split, model, say=None):
-    """Noise level ``level_index``'s validation table (method → rows) for noise model
-    ``model``, the index of its ratio r in ``Config.position_noise``; the first model's
-    table has behavior cloning's rows too, and says the level's first message."""
+    """Noise level ``level_index``'s validation table (method → rows, ``Validation.table``)
+    for noise model ``model``, the index of its ratio r in ``Config.position_noise``: every
+    cost method's grid scored on the held-out demonstrations under that model. The first
+    model's table has behavior cloning's rows too (it has no noise model), and says the
+    level's first message."""
     noise = config.noise_levels[level_index]
     r = config.position_noise[model]
     if model == 0 and say is not None:
         say(_messages(noise, len(split[1]))[0])
+    features = train.make_features()
     positions = observed_train(train, noise, level_index, config.seed)
     stats = train_stats(train, noise, level_index, config.seed, response_of(train), positions, r)
-    return _tune(train, train.make_features(), {r: stats}, positions, config, split,
-                 cloning=model == 0).table
+    fit, held = split
+    val = Validation(features, train.lam, {r: stats[held]}, positions[held],
+                     train.commands[held], train.mask[held], train.dt,
+                     mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
+    part = stats[fit]
+    for method in ("flat", "flat_roughness"):
+        val.try_method(method, position_noise=r)
+    if model == 0:
+        val.try_method("behavior_cloning")
+    val.try_method("from_coefficients", _known(features, part, train.coefficients[fit],
+                                               train.lam), position_noise=r)
+    val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
+                                    train.dictionary), position_noise=r)
+    for roughness in GRIDS["full"]["roughness"]:
+        fitted = _full(features, part, config, train.lam, roughness)
+        settings = refinements(roughness)
+        ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
+                for ridge in dict.fromkeys(em["fit_ridge"] for em in settings)}
+        for em in settings:
+            val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
+                                            em["em_roughness"]),
+                           fixed={"roughness": roughness, **em}, position_noise=r)
+    return val.table
 
 
 def _merged(tables):
     """One level's validation table from its noise models' (``_tune_model``, in the order of
     ``Config.position_noise``): each method's rows model after model, the methods in the
-    first table's order, which are the order ``_tune`` tries them in under all models."""
+    first table's order, which has every method (behavior cloning's rows are there)."""
     return {method: [row for table in tables for row in table.get(method, ())]
             for method in tables[0]}
 
