@@ -33,9 +33,9 @@ class Config:
     """Training demonstrations held out to choose every method's hyperparameters (the others
     are validated on them, ``paper.tuning``); the learners are then refitted on all."""
     n_init: int = 4
-    """Initializations of each of the full learner's validation fits (the "flat" subspace,
-    then random); its fit on all the training demonstrations runs ``paper.FINAL_STARTS``
-    times as many."""
+    """Initializations of each of the full learner's validation fits with the roughness
+    prior (the "flat" subspace, then random); its validation fits without the prior and its
+    fit on all the training demonstrations run ``paper.FINAL_STARTS`` times as many."""
     seed: int = 0
     position_noise: tuple = (0.0, 10.0, 100.0)
     """The noise models every cost method chooses from on validation, as the ratio r of

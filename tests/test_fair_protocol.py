@@ -205,10 +205,10 @@ def test_more_starts_never_keep_a_higher_objective():
     assert lower >= 1
 
 
-def test_the_final_fit_runs_more_starts_than_validation(monkeypatch):
-    """Each validation fit of the full learner runs ``n_init`` starts, its fit on all the
-    training demonstrations ``FINAL_STARTS`` × ``n_init`` (the fits continued at another
-    ridge, ``_polished``, run one each)."""
+def test_the_fits_without_the_roughness_prior_run_more_starts(monkeypatch):
+    """The full learner's fit on all the training demonstrations, and each validation fit
+    without the roughness prior, run ``FINAL_STARTS`` × ``n_init`` starts; a validation fit
+    with the prior runs ``n_init`` (the fits ended at another ridge, ``_polished``, one)."""
     from ifc_bench.eval.paper import fitting
     from ifc_bench.eval.pipeline import record
     config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
@@ -218,13 +218,15 @@ def test_the_final_fit_runs_more_starts_than_validation(monkeypatch):
 
     class Recorded(DictionaryLearner):
         def fit(self, demonstrations):
-            seen.append((len(demonstrations), self.n_init))
+            seen.append((len(demonstrations), self.roughness > 0, self.n_init))
             return super().fit(demonstrations)
     monkeypatch.setattr(fitting, "DictionaryLearner", Recorded)
     fit_models(dataset, config)
     held = round(config.validation_fraction * config.n_train)
-    assert {n for size, n in seen if size == config.n_train - held} == {1, config.n_init}
-    assert [n for size, n in seen if size == config.n_train and n > 1] == [
+    validation = [(rough, n) for size, rough, n in seen if size == config.n_train - held]
+    assert {n for rough, n in validation if rough} == {config.n_init}
+    assert {n for rough, n in validation if not rough} == {1, FINAL_STARTS * config.n_init}
+    assert [n for size, _, n in seen if size == config.n_train and n > 1] == [
         FINAL_STARTS * config.n_init]
 
 

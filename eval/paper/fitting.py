@@ -26,11 +26,14 @@ from .tuning import GRIDS, Validation, best_params, refinements, validation_spli
 __all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
 
 FINAL_STARTS = 4
-"""The full learner's fit on all the training demonstrations runs ``FINAL_STARTS`` ×
-``Config.n_init`` starts, each validation fit ``n_init``: under noise its objective has many
-minima, which it ranks as the validation error does (README, Results), and the final fit is
-one per level where validation runs dozens. Its first ``n_init`` starts are those of a fit of
-``n_init``, so its best start, before the escapes, is never higher than that fit's."""
+"""The full learner's fit on all the training demonstrations, and each of its validation fits
+without the roughness prior, run ``FINAL_STARTS`` × ``Config.n_init`` starts; a validation
+fit with the prior runs ``n_init``. Under noise the objective without the prior has many
+minima, which it ranks as the validation error does, so validation scores such a fit as the
+final fit will be run. With the prior the fits end in one minimum from any start, and their
+validation scores agree at 4 and 16 starts (README, Results). A fit's first ``n_init``
+starts are those of a fit of ``n_init``, so its best start, before the escapes, is never
+higher than that fit's."""
 
 
 def fit_messages(config: Config) -> int:
@@ -128,7 +131,8 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
                                     train.dictionary), position_noise=r)
     for roughness in GRIDS["full"]["roughness"]:
-        fitted = _full(features, part, config, train.lam, roughness)
+        fitted = _full(features, part, config, train.lam, roughness,
+                       1 if roughness else FINAL_STARTS)
         settings = refinements(roughness)
         ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
                 for ridge in dict.fromkeys(em["fit_ridge"] for em in settings)}
