@@ -30,10 +30,10 @@ FINAL_STARTS = 4
 without the roughness prior, run ``FINAL_STARTS`` × ``Config.n_init`` starts; a validation
 fit with the prior runs ``n_init``. Under noise the objective without the prior has many
 minima, which it ranks as the validation error does, so validation scores such a fit as the
-final fit will be run. With the prior the fits end in one minimum from any start, and their
-validation scores agree at 4 and 16 starts (README, Results). A fit's first ``n_init``
-starts are those of a fit of ``n_init``, so its best start, before the escapes, is never
-higher than that fit's."""
+final fit will be run. With the prior the starts end in the same minimum, or nearly: their
+validation scores at 4 and 16 starts agreed within 5e-3 in 11 of 12 groups of settings
+measured (README, Results). A fit's first ``n_init`` starts are those of a fit of
+``n_init``, so its best start, before the escapes, is never higher than that fit's."""
 
 
 def fit_messages(config: Config) -> int:
