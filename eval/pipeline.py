@@ -15,12 +15,13 @@ from .dataset import DemoDataset
 from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
 from .memory import fit_workers
-from .paper import PAPER, evaluate, fit_models, fit_tasks, samples_header
+from .paper import PAPER, Evaluation, fit_models, fit_tasks, samples_header
 from .primitives import sample_mixtures
 from .processes import usable_cores
 from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
 
-__all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "save_samples"]
+__all__ = ["ENV_ID", "versions", "record", "fit", "run_evaluation", "fit_and_evaluate",
+           "save_samples"]
 
 ENV_ID = "ifc/Slider-v0"
 """The default body's env id (a dataset's meta names its own body's)."""
@@ -66,18 +67,44 @@ def record(config: Config, body=None, demonstrator: DemonstratorDictionary | Non
               "versions": versions()})
 
 
-def fit(dataset: DemoDataset, config: Config, progress=None):
+def fit(dataset: DemoDataset, config: Config, progress=None, on_level=None):
     """Fit the learners at every noise level, their validation tasks in parallel on this
     machine's cores as its memory allows (``memory.fit_workers``); returns the list
-    ``fit_models`` gives, the same bits with any number of processes."""
+    ``fit_models`` gives, the same bits with any number of processes. ``on_level`` takes
+    each level's dict as soon as it is fitted (``fit_models``)."""
     return fit_models(dataset, config, progress,
-                      workers=fit_workers(config, usable_cores(), fit_tasks(config)))
+                      workers=fit_workers(config, usable_cores(), fit_tasks(config)),
+                      on_level=on_level)
 
 
 def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, body=None):
     """Evaluate the fitted learners on the body; returns (results dict, samples dict)."""
+    if len(fitted) != len(config.noise_levels):
+        raise ValueError(f"fitted: expected {len(config.noise_levels)} noise levels, "
+                         f"got {len(fitted)}")
+    evaluation = _evaluation(dataset, config, progress, body)
+    for models in fitted:
+        evaluation.add(models)
+    return _results(dataset, evaluation, config)
+
+
+def fit_and_evaluate(dataset: DemoDataset, config: Config, progress=None, body=None):
+    """``fit``, then ``run_evaluation``, with each noise level evaluated as soon as it is
+    fitted, while the processes still validate the next levels; returns (fitted, results,
+    samples), the same bits as the two in turn."""
+    evaluation = _evaluation(dataset, config, progress, body)
+    fitted = fit(dataset, config, progress, on_level=evaluation.add)
+    return (fitted, *_results(dataset, evaluation, config))
+
+
+def _evaluation(dataset: DemoDataset, config: Config, progress, body):
     body = body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
-    levels, samples = evaluate(dataset, fitted, body, config, progress)
+    return Evaluation(dataset, body, config, progress)
+
+
+def _results(dataset: DemoDataset, evaluation: Evaluation, config: Config):
+    """(results dict, samples dict) of an evaluation of every level."""
+    levels, samples = evaluation.result()
     default = levels[0]
     results = {
         "schema_version": RESULTS_SCHEMA_VERSION, "ifc_bench_version": ifc_bench_version(),

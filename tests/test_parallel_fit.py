@@ -7,6 +7,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -76,6 +77,43 @@ def test_an_error_while_a_level_is_fitted_stops_the_processes(monkeypatch):
     with pytest.raises(KeyboardInterrupt) as caught:
         fit_models(dataset, config, workers=2)
     assert caught.traceback and not multiprocessing.active_children()
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_on_level_takes_each_level_once_a_core_would_idle(monkeypatch, workers):
+    """``fit_models`` fits a level as soon as its tasks are done, and hands it to
+    ``on_level`` (the evaluation) only once fewer tasks are left than processes, so that
+    work does not slow the validation; in one process, after the last fit."""
+    config = dataclasses.replace(Config(**QUICK), noise_levels=(0.0, 0.002),
+                                 position_noise=(0.0, 100.0))
+    dataset = SimpleNamespace(positions=np.zeros((config.n_train, 3, 2)),
+                              dictionary=np.zeros((25, 6)))
+    events = []
+
+    def tune(train, config, level, split, model, say=None):
+        events.append(f"validate {level},{model}")
+        return {"flat": [(level, model)]}
+
+    def in_order(function, arguments, workers, on_message=None):
+        for index, args in enumerate(arguments):    # the processes' results, in order
+            table = function(*args)
+            events.append(f"result {index}")
+            yield table
+    monkeypatch.setattr(fitting, "_tune_model", tune)
+    monkeypatch.setattr(fitting, "map_in_processes", in_order)
+    monkeypatch.setattr(fitting, "_fit_level", lambda train, config, level, table, say:
+                        events.append(f"fit {level}") or {"level": level, "table": table})
+    levels = fit_models(dataset, config, workers=workers,
+                        on_level=lambda models: events.append(f"on_level {models['level']}"))
+    assert [level["table"] for level in levels] == [{"flat": [(0, 0), (0, 1)]},
+                                                    {"flat": [(1, 0), (1, 1)]}]
+    if workers == 1:
+        assert events == ["validate 0,0", "validate 0,1", "fit 0", "validate 1,0",
+                          "validate 1,1", "fit 1", "on_level 0", "on_level 1"]
+    else:   # four tasks in two processes: a core idles once the fourth is the last left
+        assert [e for e in events if not e.startswith("validate")] == [
+            "result 0", "result 1", "fit 0", "result 2", "on_level 0", "result 3", "fit 1",
+            "on_level 1"]
 
 
 def _say_then_wait(path, say):

@@ -28,7 +28,7 @@ from .protocol import (FIELD_GRID, METHODS, PAIRS, STAND_STILL, Protocol, exampl
                        protocol)
 from .samples import Samples, error_key
 
-__all__ = ["experiment_4_1", "experiment_4_2", "evaluate", "evaluate_messages"]
+__all__ = ["experiment_4_1", "experiment_4_2", "Evaluation", "evaluate", "evaluate_messages"]
 
 
 def dictionary_report(true, learned, features):
@@ -184,6 +184,67 @@ def evaluate_messages(config: Config) -> int:
     return 1 + 2 * len(config.noise_levels)
 
 
+class Evaluation:
+    """The imitation protocols of 4.1 and 4.2 on the body, one noise level at a time, so a
+    level is evaluated as soon as it is fitted (``pipeline.fit_and_evaluate``).
+
+    ``add`` takes each level's fitted models (a dict of ``fit_models``) in the order of
+    ``config.noise_levels``; ``result`` then gives what ``evaluate`` returns, the same bits
+    however the levels' evaluations fell between other work. The demonstrator's reference
+    trajectories (``protocol``) are run at the first ``add``.
+    """
+
+    def __init__(self, train: DemoDataset, body, config: Config, progress=None):
+        self.train, self.body, self.config = train, body, config
+        self.say = progress or (lambda message: None)
+        self.levels, self.samples = [], Samples()
+        self.protocol = self.shown = self.shown_train = None
+        self._arrays = None
+
+    def add(self, models):
+        """Evaluate the next noise level with its fitted ``models``."""
+        config, level = self.config, len(self.levels)
+        if level == len(config.noise_levels):
+            raise ValueError(f"models: every one of the {level} noise levels is evaluated "
+                             f"already; expected no more")
+        if self.protocol is None:
+            self.say("demonstrator: reference trajectories and the 4.2 demonstrations")
+            self.protocol = p = protocol(self.train, config, self.body)
+            self.shown = example_tasks(p.demo.positions)    # 4.2's, by their demonstration
+            self.shown_train = example_tasks(p.ref_train.positions)
+        noise, default = config.noise_levels[level], level == 0
+        self.say(f"noise {noise:g}: experiment 4.1")
+        exp41 = experiment_4_1(self.train, models, self.protocol, self.body, self.samples,
+                               level, self.shown_train if default else None)
+        self.say(f"noise {noise:g}: experiment 4.2")
+        exp42 = experiment_4_2(self.train, models, self.protocol, self.body, self.samples,
+                               config, level, noise, self.shown if default else None)
+        self.levels.append({"noise": noise, "experiment_4_1": exp41,
+                            "experiment_4_2": exp42})
+
+    def result(self):
+        """(levels, samples), as ``evaluate`` returns them, once every level is added."""
+        n_levels = len(self.config.noise_levels)
+        if len(self.levels) != n_levels:
+            raise ValueError(f"models: expected {n_levels} noise levels evaluated, "
+                             f"got {len(self.levels)}")
+        if self._arrays is None:
+            p, shown, shown_train = self.protocol, self.shown, self.shown_train
+            n_test, n_new = self.config.n_test, self.config.n_new_starts
+            for path, value in (
+                    (("tasks",), shown), (("coefficients",), p.test_coefficients[shown]),
+                    (("beta",), p.test_betas[shown]),
+                    (("demonstrator", "same_start"), p.demo.positions[shown]),
+                    (("demonstrator", "new_start"), p.ref_new.positions.reshape(
+                        n_test, n_new, *p.ref_new.positions.shape[1:])[shown]),
+                    (("4.1", "tasks"), shown_train),
+                    (("4.1", "coefficients"), self.train.coefficients[shown_train]),
+                    (("4.1", "demonstrator"), p.ref_train.positions[shown_train])):
+                self.samples.example(*path, value=value)
+            self._arrays = self.samples.arrays
+        return self.levels, self._arrays
+
+
 def evaluate(train: DemoDataset, fitted, body, config: Config, progress=None):
     """Run the imitation protocols of 4.1 and 4.2 on the body, at every noise level.
 
@@ -205,33 +266,10 @@ def evaluate(train: DemoDataset, fitted, body, config: Config, progress=None):
         trajectories of ``N_EXAMPLES`` tasks chosen by ``example_tasks``
         (``samples.example_key``), for the figures and videos.
     """
-    say = progress or (lambda message: None)
     if len(fitted) != len(config.noise_levels):
         raise ValueError(f"fitted: expected {len(config.noise_levels)} noise levels, "
                          f"got {len(fitted)}")
-    n_test, n_new = config.n_test, config.n_new_starts
-    say("demonstrator: reference trajectories and the 4.2 demonstrations")
-    p = protocol(train, config, body)
-    shown = example_tasks(p.demo.positions)           # 4.2's examples, by their demonstration
-    shown_train = example_tasks(p.ref_train.positions)
-    levels, samples = [], Samples()
-    for level, (noise, models) in enumerate(zip(config.noise_levels, fitted)):
-        default = level == 0
-        say(f"noise {noise:g}: experiment 4.1")
-        exp41 = experiment_4_1(train, models, p, body, samples, level,
-                               shown_train if default else None)
-        say(f"noise {noise:g}: experiment 4.2")
-        exp42 = experiment_4_2(train, models, p, body, samples, config, level, noise,
-                               shown if default else None)
-        levels.append({"noise": noise, "experiment_4_1": exp41, "experiment_4_2": exp42})
-    for path, value in (
-            (("tasks",), shown), (("coefficients",), p.test_coefficients[shown]),
-            (("beta",), p.test_betas[shown]),
-            (("demonstrator", "same_start"), p.demo.positions[shown]),
-            (("demonstrator", "new_start"), p.ref_new.positions.reshape(
-                n_test, n_new, *p.ref_new.positions.shape[1:])[shown]),
-            (("4.1", "tasks"), shown_train),
-            (("4.1", "coefficients"), train.coefficients[shown_train]),
-            (("4.1", "demonstrator"), p.ref_train.positions[shown_train])):
-        samples.example(*path, value=value)
-    return levels, samples.arrays
+    evaluation = Evaluation(train, body, config, progress)
+    for models in fitted:
+        evaluation.add(models)
+    return evaluation.result()

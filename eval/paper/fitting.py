@@ -192,7 +192,8 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None)
             "loss": loss, "relative_loss": loss / float(stats.yy.sum()), "n_iter": full.n_iter_}
 
 
-def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
+def fit_models(train: DemoDataset, config: Config, progress=None, workers=1,
+               on_level=None):
     """Choose every method's hyperparameters, then fit the learners, at every noise level.
 
     Returns a list, one dict per noise level, with
@@ -209,16 +210,19 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
     (``fit_tasks``): with ``workers`` > 1 those tasks run in that many spawned processes
     (``processes.map_in_processes``), whose messages arrive as they are said, the levels'
     interleaved. Each level's learners are fitted here as soon as its tasks are done, while
-    the processes go on with the next levels'. Everything runs with BLAS on one thread, as
-    in the processes, so the results are the same bits either way, whatever the caller's
-    BLAS threads.
+    the processes go on with the next levels'. ``on_level`` (a callable of one level's
+    dict, or None) then takes the levels in their order, here too, once fewer validation
+    tasks are left than there are processes: a core would idle from then on, so its work
+    (``pipeline.fit_and_evaluate`` evaluates the level) fills that time instead of slowing
+    the validation. Everything runs with BLAS on one thread, as in the processes, so the
+    results are the same bits either way, whatever the caller's BLAS threads.
     """
     say = progress or (lambda message: None)
     # the full learner fits K atoms, the 4.1 learner and the oracle the demonstrator's K_demo
     split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
                              min_fit=max(config.n_components, train.dictionary.shape[1]))
     tasks = [(train, config, level, split, model) for level, model in _tasks(config)]
-    levels, tables = [], []
+    levels, tables, waiting = [], [], []
     with one_blas_thread():
         if workers <= 1 or len(tasks) < 2:
             validated = (_tune_model(*task, say=say) for task in tasks)
@@ -227,11 +231,16 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1):
                                          on_message=lambda index, message: say(message))
         # closed on any exception here, Ctrl-C included: that stops the processes at once
         with contextlib.closing(validated):
-            for table in validated:                   # in the order of the tasks
+            for done, table in enumerate(validated, 1):     # in the order of the tasks
                 tables.append(table)
                 if len(tables) == len(config.position_noise):
                     levels.append(_fit_level(train, config, len(levels), _merged(tables), say))
+                    waiting.append(levels[-1])
                     tables = []
+                if on_level is not None and len(tasks) - done < max(workers, 1):
+                    for level in waiting:
+                        on_level(level)
+                    waiting = []
     return levels
 
 
