@@ -3,8 +3,9 @@
     python -m benchmarks.bench_reproduce --out bench_reproduce.json
 
 - ``ifc-bench reproduce --no-videos`` at the default size (target: under 60 s), its stages
-  timed in-process: recording, fitting, evaluating, figures;
-- all figures plus 8 videos of 100 frames (target: under 30 s).
+  timed in-process: recording, fitting with each level evaluated as it is fitted, figures;
+- all figures plus 8 videos of 100 frames (target: under 30 s), in the processes the CLI
+  draws them in (``memory.picture_processes``).
 
 Each figure is the median of ``--repeats`` runs, beside its target.
 """
@@ -25,34 +26,36 @@ from ifc_bench.eval.cli import main as cli_main
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.dataset import save_dataset
 from ifc_bench.eval.files import write_json_atomic
+from ifc_bench.eval.memory import picture_processes
 from ifc_bench.eval.models import save_models
-from ifc_bench.eval.report import make_figures, make_videos
+from ifc_bench.eval.processes import usable_cores
+from ifc_bench.eval.report import make_pictures
 
 
 def _stages(out: Path, config):
+    """The CLI's stages, each timed: the fits with each level evaluated as it is fitted,
+    then the pictures in the processes the CLI draws them in."""
     times = {}
     start = time.perf_counter()
     dataset = pipeline.record(config)
     save_dataset(out / "demos.npz", dataset)
     times["record_s"] = time.perf_counter() - start
     t = time.perf_counter()
-    fitted = pipeline.fit(dataset, config)
+    fitted, results, samples = pipeline.fit_and_evaluate(dataset, config)
     save_models(out / "models.npz", fitted, config)
-    times["fit_s"] = time.perf_counter() - t
-    t = time.perf_counter()
-    results, samples = pipeline.run_evaluation(dataset, fitted, config)
     pipeline.save_samples(out / "samples.npz", samples)
     write_json_atomic(out / "results.json", results)
-    times["evaluate_s"] = time.perf_counter() - t
+    times["fit_and_evaluate_s"] = time.perf_counter() - t
+    processes = picture_processes(usable_cores())
     t = time.perf_counter()
-    make_figures(out)
+    make_pictures(out, videos=False, processes=processes)
     times["figures_s"] = time.perf_counter() - t
     times["reproduce_without_videos_s"] = time.perf_counter() - start
-    t = time.perf_counter()
-    made = make_videos(out, max_videos=8)
-    times["videos_s"] = time.perf_counter() - t
+    t = time.perf_counter()        # the figures again, as reproduce draws them with the videos
+    _, made = make_pictures(out, max_videos=8, processes=processes)
+    times["figures_and_videos_s"] = time.perf_counter() - t
     times["n_videos"] = sum(p.suffix == ".mp4" for p in made)
-    times["figures_and_videos_s"] = times["figures_s"] + times["videos_s"]
+    times["picture_processes"] = processes
     return times
 
 

@@ -25,16 +25,16 @@ from .lasa.command import messages as lasa_messages
 from .lasa.command import NO_DASK, lasa_engine, run_lasa
 from .lasa.data import LasaUnavailableError
 from .lasa.loso import HeldOutShapeFailed
-from .memory import memory_refusal
+from .memory import memory_refusal, picture_processes
 from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
                         load_demonstrations, require_minari)
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
 from .output import OutputError, check_writable, claim, staged_directory
 from .paper import evaluate_messages, fit_messages, load_report_results
-from .processes import ProcessDied
+from .processes import ProcessDied, usable_cores
 from .progress import Progress
-from .report import ResultsDir, make_figures, make_videos, write_report
+from .report import ResultsDir, make_pictures, write_report
 from .sweep import product_grid
 from .sweep.engine import ClusterUnavailable, dask_available, needs_dask
 from .sweep.grid import DEFAULT_BODY
@@ -103,11 +103,12 @@ def _body(args, config: Config) -> Body:
 
 
 def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
+    """The figures and videos, in two processes where there are two cores."""
+    _, made = make_pictures(out, figures=figures, videos=videos, max_videos=max_videos,
+                            processes=picture_processes(usable_cores()))
     if figures:
-        make_figures(out)
         progress("figures")
     if videos:
-        made = make_videos(out, max_videos=max_videos)
         progress(f"{sum(p.suffix == '.mp4' for p in made)} videos")
 
 

@@ -27,7 +27,7 @@ from .config import Config
 
 __all__ = ["BASE", "PER_TRAIN_TRANSITION", "PER_TEST_TRANSITION", "PER_NOISE_MODEL_TRANSITION",
            "WORKER_BASE", "estimate_bytes", "worker_bytes", "available_bytes", "memory_refusal",
-           "format_bytes", "fit_workers"]
+           "format_bytes", "fit_workers", "PICTURE_PROCESS", "picture_processes"]
 
 BASE = 240 * 2**20
 """The interpreter, numpy, scipy, MuJoCo, matplotlib and a run's small arrays, in bytes."""
@@ -138,3 +138,18 @@ def fit_workers(config: Config, cores, tasks, available=None) -> int:
         if available is None or run + workers * per_worker <= available:
             return workers
     return 1
+
+
+PICTURE_PROCESS = 640 * 2**20
+"""The memory of the process that draws half the figures and videos beside the main one
+(``report.make_pictures``), with the video encoder it runs, in bytes. Measured on the second
+machine of the README (``ru_maxrss``): 179 MB for the process drawing one figure, and
+370–400 MB for an ``ffmpeg`` encoding one of the default videos."""
+
+
+def picture_processes(cores, available=None) -> int:
+    """How many processes draw the figures and videos: 2 where there are 2 cores or more and
+    the ``available`` bytes hold a ``PICTURE_PROCESS`` beside this one (unknown counts as
+    enough, as in ``fit_workers``), else 1."""
+    available = available_bytes() if available is None else available
+    return 2 if cores >= 2 and (available is None or available >= PICTURE_PROCESS) else 1

@@ -10,6 +10,7 @@ dies (killed for memory, say) is an error here, never a wait.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import multiprocessing.connection
 import multiprocessing.resource_tracker
@@ -19,7 +20,7 @@ import traceback
 
 from .blas import one_blas_thread
 
-__all__ = ["usable_cores", "map_in_processes", "ProcessDied"]
+__all__ = ["usable_cores", "map_in_processes", "beside", "ProcessDied"]
 
 
 class ProcessDied(RuntimeError):
@@ -34,11 +35,18 @@ def usable_cores() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
+def _exit_quietly(signum, frame):
+    """SIGTERM's handler in a worker: SystemExit, through every ``finally`` of its task."""
+    raise SystemExit(1)
+
+
 def _serve(tasks, results, function, talks):
     """A worker's loop: run ``function`` on each argument tuple that arrives, until its pipe
     is closed, and send back each outcome (and, if ``talks``, its messages first)."""
     # The parent sees Ctrl-C and terminates the workers; they print nothing of their own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # Terminated, a task still runs its cleanups: an atomic write leaves no temporary file.
+    signal.signal(signal.SIGTERM, _exit_quietly)
     kwargs = {"say": lambda message: results.send((None, message))} if talks else {}
     while True:
         try:
@@ -169,3 +177,43 @@ def map_in_processes(function, arguments, workers, on_message=None):
         for process, receive in idle:
             process.join()
             receive.close()
+
+
+@contextlib.contextmanager
+def beside(function, args):
+    """Run ``function(*args)`` in one spawned process while the ``with`` block runs here.
+
+    Yields ``result``, a callable that waits for the process and returns what the function
+    returned, raising its exception, or ``ProcessDied`` if the process ends without a
+    result; the block's end calls it if the block did not. On any exception in the block,
+    Ctrl-C included, the process is terminated before it propagates.
+    """
+    context = multiprocessing.get_context("spawn")
+    multiprocessing.resource_tracker.ensure_running()    # as in map_in_processes
+    process, receive, task_in = _start(context, function, False)
+    _send(task_in, args)
+    task_in.close()                                      # its one task: it ends after it
+    outcome = []
+
+    def result():
+        if not outcome:
+            multiprocessing.connection.wait([receive, process.sentinel])
+            try:
+                outcome.append(receive.recv() if receive.poll() else (False, None))
+            except EOFError:                             # it died while sending
+                outcome.append((False, None))
+        ok, value = outcome[0]
+        if not ok:
+            raise value or ProcessDied(
+                f"the process beside this one ended with exit code {process.exitcode} "
+                f"before its result (killed, or out of memory)")
+        return value
+    try:
+        yield result
+        result()
+    except BaseException:
+        process.terminate()
+        raise
+    finally:
+        process.join()
+        receive.close()

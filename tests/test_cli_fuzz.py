@@ -45,7 +45,7 @@ def _tripwire(*args, **kwargs):
 
 _WORK = [(cli.pipeline, "record"), (cli.pipeline, "fit"), (cli.pipeline, "run_evaluation"),
          (cli.pipeline, "fit_and_evaluate"),
-         (cli, "make_figures"), (cli, "make_videos"), (cli, "write_report"),
+         (cli, "make_pictures"), (cli, "write_report"),
          (lasa_command, "load_lasa")]
 """The work, replaced by the tripwire; each section's ``run`` as well (``run_section`` checks
 the folder first), and lasa's first step (``run_lasa`` claims --out before it)."""

@@ -14,11 +14,13 @@ import pytest
 
 from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.config import LEAST_SQUARES, QUICK, Config
-from ifc_bench.eval.memory import (PER_NOISE_MODEL_TRANSITION, PER_TRAIN_TRANSITION, WORKER_BASE,
-                                   estimate_bytes, fit_workers, worker_bytes)
+from ifc_bench.eval.files import atomic_write
+from ifc_bench.eval.memory import (PER_NOISE_MODEL_TRANSITION, PER_TRAIN_TRANSITION,
+                                   PICTURE_PROCESS, WORKER_BASE, estimate_bytes, fit_workers,
+                                   picture_processes, worker_bytes)
 from ifc_bench.eval.paper import fit_models, fit_tasks, fitting
 from ifc_bench.eval.pipeline import record
-from ifc_bench.eval.processes import ProcessDied, map_in_processes
+from ifc_bench.eval.processes import ProcessDied, beside, map_in_processes
 
 from conftest import EXE
 
@@ -207,6 +209,49 @@ def test_each_process_takes_task_after_task():
     assert len(pids) == 6 and len(set(pids)) == 2 and os.getpid() not in pids
     assert list(map_in_processes(pow, [(2, k) for k in range(7)], workers=3)) == [
         2**k for k in range(7)]
+
+
+def test_a_process_beside_gives_its_result_or_its_error_and_stops_with_the_block():
+    with beside(_pid_or_exit, (0,)) as result:
+        here = os.getpid()
+        assert result() not in (here, None)
+    with pytest.raises(ValueError, match="invalid literal"):
+        with beside(int, ("seven",)):
+            pass                               # its result is asked for when the block ends
+    with pytest.raises(ProcessDied, match="exit code 4"):
+        with beside(_pid_or_exit, (4,)) as result:
+            result()
+    # an error here terminates the process at once: it would sleep for a minute
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        with beside(time.sleep, (60,)):
+            raise KeyboardInterrupt
+    assert time.monotonic() - started < 30 and not multiprocessing.active_children()
+
+
+def _write_for_a_minute(path):
+    """An atomic write of ``path`` that takes a minute."""
+    atomic_write(path, lambda f: time.sleep(60))
+
+
+def test_a_process_stopped_mid_write_leaves_no_temporary(tmp_path):
+    """Ctrl-C here while the process beside writes a file (a video, say, into the user's
+    folder): it is stopped, and its write's temporary file is gone with it."""
+    with pytest.raises(KeyboardInterrupt):
+        with beside(_write_for_a_minute, (tmp_path / "video.mp4",)):
+            deadline = time.monotonic() + 30
+            while not list(tmp_path.iterdir()) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert list(tmp_path.iterdir()), "the write did not start"
+            raise KeyboardInterrupt
+    assert not multiprocessing.active_children() and list(tmp_path.iterdir()) == []
+
+
+def test_the_pictures_are_drawn_beside_where_there_are_two_cores_and_the_memory():
+    assert picture_processes(2, available=PICTURE_PROCESS) == 2
+    assert picture_processes(8, available=None) == 2       # unknown memory, as fit_workers
+    assert picture_processes(1, available=10 * PICTURE_PROCESS) == 1
+    assert picture_processes(2, available=PICTURE_PROCESS - 1) == 1
 
 
 def _workers_of(session):

@@ -122,6 +122,28 @@ def test_report_opens_in_headless_chromium(quick_results, tmp_path):
         assert video["duration"] == pytest.approx(n_frames / 50, rel=0.1), video
 
 
+def test_pictures_drawn_in_two_processes_are_the_same_bytes(quick_results, tmp_path):
+    """Half the pictures drawn in a process beside this one: the same files, byte for byte,
+    as one process draws, listed in the same order."""
+    from ifc_bench.eval.report import make_pictures
+
+    drawn = {}
+    for processes in (1, 2):
+        out = tmp_path / f"in{processes}"
+        shutil.copytree(quick_results, out)
+        for path in [*out.glob("fig*.png"), *out.glob("task*")]:
+            path.unlink()
+        figures, videos = make_pictures(out, max_videos=3, processes=processes)
+        assert sorted(p.name for p in out.glob("fig*.png")) == sorted(p.name for p in figures)
+        drawn[processes] = [(p.name, p.read_bytes()) for p in figures + videos]
+    assert [name for name, _ in drawn[1]] == [
+        "fig1_dictionaries.png", "fig2_reproductions.png", "fig3_imitators.png",
+        "fig4_errors.png", "task0_same_start.mp4", "task0_same_start.png",
+        "task1_same_start.mp4", "task1_same_start.png", "task2_same_start.mp4",
+        "task2_same_start.png"]
+    assert drawn[2] == drawn[1]
+
+
 def test_same_results_give_byte_identical_videos_and_posters(quick_results, tmp_path):
     """Rendered again, in this process (after other work, on reused memory), the first
     video and its poster come out byte for byte as ``reproduce`` wrote them."""

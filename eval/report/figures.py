@@ -15,7 +15,7 @@ from ..plotting import METHOD_LABELS, plt, save_figure
 from .joint_paths import JOINT_FIGURE, figure_joint_paths
 from .results_dir import ResultsDir
 
-__all__ = ["FIGURES", "BODY_FIGURES", "make_figures"]
+__all__ = ["FIGURES", "BODY_FIGURES", "figure_names", "make_figures"]
 
 FIGURES = {
     "fig1_dictionaries.png": "Figure 1: primitive tasks as cost maps",
@@ -201,20 +201,26 @@ def figure_errors(res: ResultsDir, path):
     save_figure(fig, path)
 
 
-def make_figures(results_dir, out_dir=None):
-    """Write every figure of FIGURES into ``out_dir`` (default: the results directory).
+def figure_names(res: ResultsDir):
+    """The file names of the figures ``make_figures`` draws for ``res``, in report order."""
+    body = [] if res.dataset.body == "slider" else [JOINT_FIGURE]  # joint space = task space
+    return [*FIGURES, *body]
 
-    Returns the list of paths written.
+
+def make_figures(results_dir, out_dir=None, names=None):
+    """Write every figure of FIGURES into ``out_dir`` (default: the results directory), and
+    the body's (``figure_names``); with ``names``, those of them only.
+
+    ``results_dir``: a folder, or its ``ResultsDir``. Returns the list of paths written.
     """
-    res = ResultsDir(results_dir)
+    res = results_dir if isinstance(results_dir, ResultsDir) else ResultsDir(results_dir)
     out = Path(out_dir) if out_dir is not None else res.path
     out.mkdir(parents=True, exist_ok=True)
-    makers = (figure_dictionaries, figure_reproductions, figure_imitators, figure_errors)
+    makers = dict(zip(FIGURES, (figure_dictionaries, figure_reproductions, figure_imitators,
+                                figure_errors)), **{JOINT_FIGURE: figure_joint_paths})
     paths = []
-    for name, make in zip(FIGURES, makers):
-        make(res, out / name)
-        paths.append(out / name)
-    if res.dataset.body != "slider":  # the joint space is the task space on the slider
-        figure_joint_paths(res, out / JOINT_FIGURE)
-        paths.append(out / JOINT_FIGURE)
+    for name in figure_names(res):
+        if names is None or name in names:
+            makers[name](res, out / name)
+            paths.append(out / name)
     return paths

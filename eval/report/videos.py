@@ -52,9 +52,10 @@ def write_poster(path, frame):
 
 
 def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=480,
-                visual="fast"):
+                visual="fast", stems=None):
     """Render up to ``max_videos`` overlay videos, an MP4 and a still PNG poster (its last
-    frame) each.
+    frame) each; with ``stems``, those of them only (``video_names``). ``results_dir``: a
+    folder, or its ``ResultsDir``.
 
     Each frame shows the true cost map on the floor (the figures' colours: blue low, red
     high), each method's mass and trail in its colour, the demonstrator's trail in black
@@ -63,7 +64,7 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
 
     Returns the list of paths written.
     """
-    res = ResultsDir(results_dir)
+    res = results_dir if isinstance(results_dir, ResultsDir) else ResultsDir(results_dir)
     out = Path(out_dir) if out_dir is not None else res.path
     out.mkdir(parents=True, exist_ok=True)
     n_tasks = len(res.example("beta"))
@@ -76,6 +77,8 @@ def make_videos(results_dir, out_dir=None, *, max_videos=8, width=480, height=48
                                                for a in METHODS]
     made = []
     for stem, task, kind, _ in video_names(n_tasks)[:max_videos]:
+        if stems is not None and stem not in stems:
+            continue
         if kind == "same_start":
             paths = [res.example(a, "same_start")[task] for a in agents]
         else:
