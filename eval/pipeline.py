@@ -71,7 +71,7 @@ def fit(dataset: DemoDataset, config: Config, progress=None, on_level=None):
     """Fit the learners at every noise level, their validation tasks in parallel on this
     machine's cores as its memory allows (``memory.fit_workers``); returns the list
     ``fit_models`` gives, the same bits with any number of processes. ``on_level`` takes
-    each level's dict as soon as it is fitted (``fit_models``)."""
+    each level's dict when ``fit_models`` hands it over, while the processes may still run."""
     return fit_models(dataset, config, progress,
                       workers=fit_workers(config, usable_cores(), fit_tasks(config)),
                       on_level=on_level)
@@ -89,9 +89,9 @@ def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, 
 
 
 def fit_and_evaluate(dataset: DemoDataset, config: Config, progress=None, body=None):
-    """``fit``, then ``run_evaluation``, with each noise level evaluated as soon as it is
-    fitted, while the processes still validate the next levels; returns (fitted, results,
-    samples), the same bits as the two in turn."""
+    """``fit``, then ``run_evaluation``, with the fitted levels evaluated here while the
+    processes still validate the last ones (``fit_models``' ``on_level``); returns (fitted,
+    results, samples), the same bits as the two in turn."""
     evaluation = _evaluation(dataset, config, progress, body)
     fitted = fit(dataset, config, progress, on_level=evaluation.add)
     return (fitted, *_results(dataset, evaluation, config))

@@ -14,7 +14,7 @@ import dataclasses
 
 from ..body import Body
 from ..dictionary_file import from_dataset
-from ..paper import METHODS, STAND_STILL, evaluate
+from ..paper import METHODS, STAND_STILL, Evaluation
 from ..pipeline import fit, record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
 from ..stats import t_interval
@@ -83,8 +83,10 @@ def run_seeds(base, seeds, known, record_like, body_factory, progress=None):
         say(f"seeds: seed {seed}")
         config = dataclasses.replace(base, seed=seed)
         dataset = record_like(config)
-        levels, _ = evaluate(dataset, fit(dataset, config),      # validated in parallel
-                             body_factory(dataset, config.n_steps), config)
+        evaluation = Evaluation(dataset, body_factory(dataset, config.n_steps), config)
+        # validated in parallel, each level evaluated here once a core would idle
+        fit(dataset, config, on_level=evaluation.add)
+        levels, _ = evaluation.result()
         per_seed[seed] = _per_seed(levels)
     out = {"seeds": list(seeds), "per_seed": [per_seed[s] for s in seeds], "levels": []}
     for index, noise in enumerate(base.noise_levels):

@@ -186,7 +186,7 @@ def evaluate_messages(config: Config) -> int:
 
 class Evaluation:
     """The imitation protocols of 4.1 and 4.2 on the body, one noise level at a time, so a
-    level is evaluated as soon as it is fitted (``pipeline.fit_and_evaluate``).
+    level can be evaluated while the next are still fitted (``pipeline.fit_and_evaluate``).
 
     ``add`` takes each level's fitted models (a dict of ``fit_models``) in the order of
     ``config.noise_levels``; ``result`` then gives what ``evaluate`` returns, the same bits
