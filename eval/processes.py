@@ -191,8 +191,6 @@ def beside(function, args):
     context = multiprocessing.get_context("spawn")
     multiprocessing.resource_tracker.ensure_running()    # as in map_in_processes
     process, receive, task_in = _start(context, function, False)
-    _send(task_in, args)
-    task_in.close()                                      # its one task: it ends after it
     outcome = []
 
     def result():
@@ -204,16 +202,20 @@ def beside(function, args):
                 outcome.append((False, None))
         ok, value = outcome[0]
         if not ok:
+            process.join()                               # for its exit code
             raise value or ProcessDied(
                 f"the process beside this one ended with exit code {process.exitcode} "
                 f"before its result (killed, or out of memory)")
         return value
     try:
+        _send(task_in, args)
+        task_in.close()                                  # its one task: it ends after it
         yield result
         result()
     except BaseException:
         process.terminate()
         raise
     finally:
+        task_in.close()
         process.join()
         receive.close()
