@@ -132,7 +132,7 @@ def test_steps_as_subcommands_match_reproduce(quick_results, tmp_path):
     result = run("evaluate", "--quick", "--dataset", str(data), "--models", str(models),
                  "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
-    # reproduce evaluates each level as soon as it is fitted, evaluate after the fits
+    # reproduce evaluates the levels between the fits, evaluate after them
     for name in ("results.json", "samples.npz"):
         assert (tmp_path / name).read_bytes() == (quick_results / name).read_bytes(), name
     mismatch = run("fit", "--dataset", str(data), "--out", str(tmp_path / "x.npz"))
