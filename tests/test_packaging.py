@@ -1,6 +1,7 @@
 """The package lives beside others: another ``envs`` on the path and a user's ``envs/`` folder
 in the working directory shadow nothing of ours (everything is under ``ifc_bench``)."""
 
+import importlib.metadata
 import os
 import re
 import subprocess
@@ -60,3 +61,19 @@ def test_importing_the_namespace_imports_nothing_heavy():
                           timeout=120)
     version, mujoco_loaded = done.stdout.split()
     assert re.fullmatch(r"\d+\.\d+\.\d+.*", version) and mujoco_loaded == "False", done.stderr
+
+
+def test_the_script_s_processes_import_only_what_their_tasks_run():
+    """The processes ``ifc-bench`` spawns run its script again, without calling ``main``: the
+    script's import loads no command line, and a fit process's task (``paper.fitting``) no
+    experiment or plotting library. Before, each process imported all of them, 1.2 s or more
+    of its start (README, *Timings*)."""
+    scripts = [e for e in importlib.metadata.entry_points(group="console_scripts")
+               if e.name == "ifc-bench"]
+    assert [e.value for e in scripts] == ["ifc_bench:main"]
+    code = ("import sys; from ifc_bench import main; import ifc_bench.eval.paper.fitting; "
+            "print(sorted(m for m in ('ifc_bench.eval.cli', 'ifc_bench.eval.paper.experiments',"
+            " 'matplotlib') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stderr

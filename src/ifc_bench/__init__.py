@@ -6,7 +6,10 @@ its gymnasium envs), ``ifc_bench.eval`` (the ``ifc-bench`` command) and ``ifc_be
 ``eval/`` and ``assets/``; ``pyproject.toml`` maps each under this package, so that an
 installed ``envs`` or ``eval`` of someone else's is never shadowed, nor shadows ours.
 
-Importing this package imports none of them (in particular not MuJoCo).
+Importing this package imports none of them (in particular not MuJoCo). ``main``, the
+``ifc-bench`` script's entry point, imports the command line when it is called: the processes
+that command spawns run the script again, without calling it, and so import only what their
+tasks need (``eval.processes``).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -16,4 +19,10 @@ try:
 except PackageNotFoundError:  # a source tree on sys.path, not installed
     __version__ = "0+unknown"
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "main"]
+
+
+def main(argv=None):
+    """The ``ifc-bench`` command line (``eval.cli.main``); returns the exit code."""
+    from ifc_bench.eval.cli import main as cli_main
+    return cli_main(argv)
