@@ -2,8 +2,9 @@
 
 ``experiments`` is imported when one of its names is first asked for (PEP 562), not with
 the package: the processes that validate the fits import ``fitting`` alone, and
-``experiments`` would add its libraries' import time (``scipy.stats`` among them) to each
-process's start, 2.5 s in all against 1.3 s without (README, *Timings*).
+``experiments`` would add its libraries' import time to each process's start: importing
+``fitting`` took 2.5 s with it and 1.2–1.4 s without, measured on the README's second
+machine.
 """
 
 from .fitting import FINAL_STARTS, fit_messages, fit_models, fit_tasks
