@@ -15,7 +15,7 @@ from .dataset import DemoDataset
 from .dictionary_file import DemonstratorDictionary, default_demonstrator
 from .files import atomic_write, finite_json
 from .memory import fit_workers
-from .paper import PAPER, Evaluation, fit_models, fit_tasks, samples_header
+from .paper import PAPER, Evaluation, evaluate, fit_models, fit_tasks, samples_header
 from .primitives import sample_mixtures
 from .processes import usable_cores
 from .schema import RESULTS_SCHEMA_VERSION, ifc_bench_version
@@ -79,32 +79,23 @@ def fit(dataset: DemoDataset, config: Config, progress=None, on_level=None):
 
 def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, body=None):
     """Evaluate the fitted learners on the body; returns (results dict, samples dict)."""
-    if len(fitted) != len(config.noise_levels):
-        raise ValueError(f"fitted: expected {len(config.noise_levels)} noise levels, "
-                         f"got {len(fitted)}")
-    evaluation = _evaluation(dataset, config, progress, body)
-    for models in fitted:
-        evaluation.add(models)
-    return _results(dataset, evaluation, config)
+    body = body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
+    return _results(dataset, *evaluate(dataset, fitted, body, config, progress), config)
 
 
 def fit_and_evaluate(dataset: DemoDataset, config: Config, progress=None, body=None):
     """``fit``, then ``run_evaluation``, with the fitted levels evaluated here while the
     processes still validate the last ones (``fit_models``' ``on_level``); returns (fitted,
     results, samples), the same bits as the two in turn."""
-    evaluation = _evaluation(dataset, config, progress, body)
-    fitted = fit(dataset, config, progress, on_level=evaluation.add)
-    return (fitted, *_results(dataset, evaluation, config))
-
-
-def _evaluation(dataset: DemoDataset, config: Config, progress, body):
     body = body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
-    return Evaluation(dataset, body, config, progress)
+    evaluation = Evaluation(dataset, body, config, progress)
+    fitted = fit(dataset, config, progress, on_level=evaluation.add)
+    return (fitted, *_results(dataset, *evaluation.result(), config))
 
 
-def _results(dataset: DemoDataset, evaluation: Evaluation, config: Config):
-    """(results dict, samples dict) of an evaluation of every level."""
-    levels, samples = evaluation.result()
+def _results(dataset: DemoDataset, levels, samples, config: Config):
+    """(results dict, samples dict) of the evaluation ``levels`` and ``samples`` of every
+    noise level (``paper.evaluate``)."""
     default = levels[0]
     results = {
         "schema_version": RESULTS_SCHEMA_VERSION, "ifc_bench_version": ifc_bench_version(),
