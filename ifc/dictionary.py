@@ -30,7 +30,7 @@ lowers the objective by less than ``tol`` times itself.
   the span, fits K + p atoms and continues down to K, and keeps that fit if its objective is
   lower. A fit started from an array needs them too: noise-free, continued at a ridge of
   1e-12 from a fit at 1e-8, it stopped with a direction of its span 22–81° off on 3 of 20
-  ``--quick`` validation splits (README, *The fit's ridge*).
+  ``--quick`` validation splits (docs/results.md, *The fit's ridge*).
 - Coefficient penalties. ``ridge``·‖a_i‖² and ``l1``·‖a_i‖₁ apply in every A-step and in
   ``transform``; ``positive`` makes the A-steps non-negative (with ``l1``, the non-negative
   sparse learner). The atoms are kept at unit norm, so the L1 penalty is not undone by scaling.

@@ -67,7 +67,7 @@ def test_the_script_s_processes_import_only_what_their_tasks_run():
     """The processes ``ifc-bench`` spawns run its script again, without calling ``main``: the
     script's import loads no command line, and a fit process's task (``paper.fitting``) no
     experiment or plotting library. Before, each process imported all of them, 1.2 s or more
-    of its start (README, *Timings*)."""
+    of its start (docs/results.md, *Timings*)."""
     scripts = [e for e in importlib.metadata.entry_points(group="console_scripts")
                if e.name == "ifc-bench"]
     assert [e.value for e in scripts] == ["ifc_bench:main"]

@@ -32,8 +32,9 @@ fit with the prior runs ``n_init``. Under noise the objective without the prior 
 minima, which it ranks as the validation error does, so validation scores such a fit as the
 final fit will be run. With the prior the starts end in the same minimum, or nearly: their
 validation scores at 4 and 16 starts agreed within 5e-3 in 11 of 12 groups of settings
-measured (README, Results). A fit's first ``n_init`` starts are those of a fit of
-``n_init``, so its best start, before the escapes, is never higher than that fit's."""
+measured (docs/results.md, *Validation fits without the roughness prior run the final
+fit's starts*). A fit's first ``n_init`` starts are those of a fit of ``n_init``, so its best
+start, before the escapes, is never higher than that fit's."""
 
 
 def fit_messages(config: Config) -> int:
@@ -69,7 +70,8 @@ def _polished(features, stats, fitted, lam, fit_ridge, config: Config):
     continued.n_iter_ += model.n_iter_
     # Continued from 1e-8, the fit can stay in a minimum its escapes do not leave (--quick
     # seed 6 noise-free: the split 29° off), where a run from the flat start reaches 0.23°;
-    # on other data the run from the flat start is the one that stops (README, Results).
+    # on other data the run from the flat start is the one that stops (docs/results.md,
+    # *The fit at 1e-12 is the better of two*).
     direct = DictionaryLearner(features, model.n_components, lam=lam, ridge=ridge,
                                roughness=model.roughness).fit(stats)
     kept = min((continued, direct), key=lambda m: m.loss_history_[-1])   # the first on ties
