@@ -40,7 +40,7 @@ def test_every_item_the_readme_and_results_name_in_italics_exists():
     for text in texts.values():
         code_free = re.sub(r"```.*?```", "", text, flags=re.S)
         names += [re.sub(r"\s+", " ", name) for name in
-                  re.findall(r"^\s*- \*\*(.+?)\*\*", code_free, flags=re.M)
+                  re.findall(r"^\s*- \*\*(.+?)\*\*", code_free, flags=re.M | re.S)
                   + re.findall(r"^#+ (.+)$", code_free, flags=re.M)]
     for file, text in texts.items():
         references = re.findall(r"(?<![*\w])\*([^*\s][^*]*?)\*(?![*\w])", _prose(text))
