@@ -142,7 +142,8 @@ class SliderEnv(gymnasium.Env, EzPickle):
                           camera=camera, visual=visual)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise UnsupportedRenderModeError(
-                f"render_mode: got {render_mode!r}; SliderEnv supports None or 'rgb_array' "
+                f"render_mode: got {render_mode!r}; {type(self).__name__} supports None or "
+                f"'rgb_array' "
                 f"(and 'rgb_array_list' through gymnasium.make); it opens no window")
         self._task = CostTask(features, alpha)  # validates features and alpha
         body = self._body

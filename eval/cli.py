@@ -20,7 +20,7 @@ from .body import Body
 from .config import QUICK, Config
 from .dataset import load_dataset, save_dataset
 from .dictionary_file import DictionaryFileError, load_dictionary
-from .files import DatasetError, write_json_atomic
+from .files import DatasetError, named_option, write_json_atomic
 from .lasa.command import messages as lasa_messages
 from .lasa.command import NO_DASK, lasa_engine, run_lasa
 from .lasa.data import LasaUnavailableError
@@ -30,7 +30,7 @@ from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export
                         load_demonstrations, require_minari)
 from .models import load_models, save_models
 from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
-from .output import OutputError, check_writable, claim, staged_directory
+from .output import OutputError, check_out, claim, staged_directory
 from .paper import evaluate_messages, fit_messages, load_report_results
 from .processes import ProcessDied, usable_cores
 from .progress import Progress
@@ -114,8 +114,7 @@ def _pictures(out: Path, progress, figures=True, videos=True, max_videos=8):
 
 def _needs_rendering(args) -> bool:
     """Whether the command renders (the videos): only these need OpenGL."""
-    return args.command == "video" or (args.command in ("reproduce", "lasa")
-                                       and not args.no_videos)
+    return args.command == "video" or (args.command in ("reproduce", "lasa") and not args.no_videos)
 
 
 def _export(args):
@@ -226,7 +225,7 @@ def _run(args):
         progress(f"report → {args.results / 'report.html'}")
         progress.close()
         return
-    check_writable(args.out, folder=args.command in ("evaluate", "reproduce"))
+    check_out(args.command, args.out, args.force)
     dataset = demonstrator = None
     if args.command in ("fit", "evaluate"):
         dataset = load_demonstrations(args.dataset)   # demos.npz, or minari:NAME
@@ -256,7 +255,8 @@ def _run(args):
         save_models(args.out, fitted, config)
         progress(f"models → {args.out}")
     elif args.command == "evaluate":
-        fitted = load_models(args.models, config, dataset)
+        with named_option("--models"):
+            fitted = load_models(args.models, config, dataset)
         progress = Progress(evaluate_messages(config) + 1)
         claim(args.out)
         results, samples = pipeline.run_evaluation(dataset, fitted, config, progress)

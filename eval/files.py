@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -10,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DatasetError", "atomic_write", "read_npz", "write_json_atomic", "strict_json",
-           "finite_json", "fsync_directory", "umask_mode"]
+__all__ = ["DatasetError", "atomic_write", "read_npz", "named_option", "write_json_atomic",
+           "strict_json", "finite_json", "fsync_directory", "umask_mode"]
 
 
 class DatasetError(ValueError):
@@ -58,16 +59,39 @@ def atomic_write(path, write):
     return path
 
 
+@contextlib.contextmanager
+def named_option(option):
+    """A DatasetError of the file behind ``option`` (e.g. ``--dataset``) starts with the
+    option's name, unless it names an option already."""
+    try:
+        yield
+    except DatasetError as exc:
+        if str(exc).startswith("--"):
+            raise
+        raise DatasetError(f"{option}: {exc}") from None
+
+
 def read_npz(path, kind, command):
     """All arrays of an .npz file as a dict; DatasetError naming ``kind`` and ``command``
     (the ifc-bench step that makes the file) if it is missing or unreadable."""
     path = Path(path)
     if not path.is_file():
         raise DatasetError(f"{path}: no such {kind} file (run '{command}' to make one)")
+    with open(path, "rb") as handle:
+        head = handle.read(8)
+    if not head.startswith(b"PK"):
+        raise DatasetError(f"{path}: not an .npz archive (starts with {head!r}); expected the "
+                           f"{kind} file '{command}' writes")
     try:
         with np.load(path, allow_pickle=False) as data:
             return {name: data[name] for name in data.files}
-    except Exception as exc:  # zipfile, npy-format and pickle errors alike
+    except ValueError as exc:
+        if "pickle" not in str(exc):
+            raise DatasetError(f"{path}: not a readable .npz {kind} file "
+                               f"({type(exc).__name__}: {exc})") from None
+        raise DatasetError(f"{path}: holds pickled (object) arrays, which ifc-bench never "
+                           f"writes; expected the {kind} file '{command}' writes") from None
+    except Exception as exc:  # zipfile and npy-format errors
         raise DatasetError(f"{path}: not a readable .npz {kind} file "
                            f"({type(exc).__name__}: {exc})") from None
 

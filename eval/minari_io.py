@@ -37,7 +37,7 @@ import numpy as np
 from ifc_bench.ifc import mix
 
 from .dataset import DemoDataset, dataset_from_contents, dataset_header, load_dataset
-from .files import DatasetError, fsync_directory
+from .files import DatasetError, fsync_directory, named_option
 from .output import OutputError, exchange
 from .schema import fail, ifc_bench_version, position_range
 
@@ -69,11 +69,13 @@ def require_minari():
 
 
 def load_demonstrations(source) -> DemoDataset:
-    """``--dataset``: a demos.npz path, or ``minari:NAME`` for a local Minari dataset."""
+    """``--dataset``: a demos.npz path, or ``minari:NAME`` for a local Minari dataset; its
+    errors name the option."""
     text = str(source)
-    if text.startswith(PREFIX):
-        return load_minari(text[len(PREFIX):])
-    return load_dataset(source)
+    with named_option("--dataset"):
+        if text.startswith(PREFIX):
+            return load_minari(text[len(PREFIX):])
+        return load_dataset(source)
 
 
 def check_dataset_id(name, option):

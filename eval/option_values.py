@@ -68,6 +68,9 @@ def seed_list(text):
     one, seeds = field_int("--seeds", "seed"), []
     for part in text.split(","):
         low, dash, high = part.partition("-")
+        if dash and not low:            # '-3': a negative seed, not a range
+            raise argparse.ArgumentTypeError(f"--seeds: expected seeds >= 0 or ranges "
+                                             f"FIRST-LAST, got {part!r}")
         values = range(one(low), one(high) + 1) if dash else [one(low)]
         if dash and not len(values):
             raise argparse.ArgumentTypeError(f"--seeds: expected a range FIRST-LAST with FIRST "

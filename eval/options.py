@@ -153,6 +153,12 @@ def _export_command(sub):
                    help="replace a Minari dataset of that name (else refused)")
 
 
+def _step_force_option(parser, what):
+    parser.add_argument("--force", action="store_true",
+                        help=f"write --out even over {what} in a folder ifc-bench did not make "
+                             f"(else refused)")
+
+
 def _results_folder_options(parser, default):
     """--out (a results folder, swapped in whole), --force and --no-videos."""
     parser.add_argument("--out", type=Path, default=Path(default),
@@ -178,6 +184,7 @@ def build_parser(version="unknown"):
     p = sub.add_parser("record", help="record the training demonstrations")
     p.add_argument("--out", type=Path, default=Path("results/demos.npz"),
                    help="the dataset file to write (default results/demos.npz)")
+    _step_force_option(p, "a file")
     _body_option(p)
     _dictionary_option(p)
     _config_options(p)
@@ -185,6 +192,7 @@ def build_parser(version="unknown"):
     _dataset_option(p)
     p.add_argument("--out", type=Path, default=Path("results/models.npz"),
                    help="the models file to write (default results/models.npz)")
+    _step_force_option(p, "a file")
     _config_options(p, fits=True)
     p = sub.add_parser("evaluate", help="run the imitation protocols, write results.json")
     _dataset_option(p)
@@ -193,6 +201,7 @@ def build_parser(version="unknown"):
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="the folder for results.json, samples.npz and the reports "
                         "(default ./results)")
+    _step_force_option(p, "files")
     _config_options(p, fits=True)
     p = sub.add_parser("lasa", help="the LASA handwriting set: real demonstrations, shared "
                                     "primitives, leave one shape out (needs the 'lasa' extra)")

@@ -9,6 +9,8 @@ run removes those whose owner is gone, so a killed run leaves nothing behind for
 
 ``--out`` is replaced only when it is missing, an empty folder, or a folder with the marker
 ``MARKER`` that ifc-bench writes into every results folder; anything else needs ``force``.
+The steps write into such folders only, too: ``evaluate``'s folder is checked as ``--out``
+is, and ``record``'s and ``fit``'s file may replace only a file in a marked folder.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from pathlib import Path
 
 from .files import fsync_directory, umask_mode, write_json_atomic
 
-__all__ = ["MARKER", "OutputError", "check_writable", "claim", "staged_directory", "locked",
+__all__ = ["MARKER", "OutputError", "check_writable", "check_replaceable",
+           "check_file_replaceable", "check_out", "claim", "staged_directory", "locked",
            "update_json"]
 
 MARKER = ".ifc-bench"
@@ -51,7 +54,8 @@ def check_replaceable(target: Path, force=False):
     if force or not (target.exists() or target.is_symlink()):
         return
     if not target.is_dir() or target.is_symlink():
-        raise OutputError(f"--out: {target} is a file, not a results folder; expected a "
+        what = "a symbolic link" if target.is_symlink() else "a file"
+        raise OutputError(f"--out: {target} is {what}, not a results folder; expected a "
                           f"missing path, an empty folder or one ifc-bench made (or --force)")
     entries = [p.name for p in target.iterdir()]
     if entries and MARKER not in entries:
@@ -59,6 +63,28 @@ def check_replaceable(target: Path, force=False):
         raise OutputError(f"--out: {target} holds files ifc-bench did not make ({shown}); "
                           f"expected a missing path, an empty folder or one ifc-bench made "
                           f"(or --force)")
+
+
+def check_file_replaceable(path: Path, force=False):
+    """Raise OutputError unless the file ``path`` (``record``'s and ``fit``'s ``--out``) may
+    be written: a new path, or a file in a folder that carries ``MARKER``."""
+    path = Path(path)
+    if force or not (path.exists() or path.is_symlink()) or (path.parent / MARKER).is_file():
+        return
+    raise OutputError(f"--out: {path} exists in a folder ifc-bench did not make; expected a "
+                      f"new path, a file in an ifc-bench results folder, or --force")
+
+
+def check_out(command, out, force=False):
+    """OutputError, before any work, unless ``command`` may write its ``--out``:
+    ``check_writable``, then ``check_replaceable`` for ``evaluate``'s folder and
+    ``check_file_replaceable`` for ``record``'s and ``fit``'s file (``reproduce``'s staged
+    folder checks its own)."""
+    check_writable(out, folder=command in ("evaluate", "reproduce"))
+    if command == "evaluate":
+        check_replaceable(out, force)
+    elif command in ("record", "fit"):
+        check_file_replaceable(out, force)
 
 
 def check_writable(path, folder):

@@ -43,14 +43,22 @@ def test_user_errors_are_one_line_and_exit_2(args, needle, capsys):
 def test_corrupt_and_foreign_datasets(tmp_path):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"\x00garbage")
+    broken = tmp_path / "broken.npz"
+    broken.write_bytes(b"PK\x03\x04garbage")
     foreign = tmp_path / "foreign.npz"
     np.savez(foreign, x=np.arange(3))
-    for path, needle in ((bad, "not a readable .npz dataset"),
+    pickled = tmp_path / "pickled.npz"
+    np.savez(pickled, x=np.array([{}], dtype=object))
+    for path, needle in ((bad, "not an .npz archive (starts with b'\\x00garbage')"),
+                         (broken, "not a readable .npz dataset"),
                          (foreign, "not an ifc-bench dataset"),
+                         (pickled, "holds pickled (object) arrays, which ifc-bench never"),
                          (tmp_path / "missing.npz", "no such dataset file")):
         result = run("fit", "--dataset", str(path), "--out", str(tmp_path / "m.npz"))
         assert result.returncode == 2, result.stderr
         assert needle in result.stderr and "Traceback" not in result.stderr
+        assert "allow_pickle" not in result.stderr
+        assert result.stderr.startswith(f"ifc-bench: error: --dataset: {path}:")
         assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "m.npz").exists()
 

@@ -177,3 +177,8 @@ def test_render_shows_the_cost_the_arm_and_the_hands_trail():
     assert frame.shape == (96, 96, 3) and frame.dtype == np.uint8
     assert np.abs(frame.astype(int) - plain.astype(int)).max() > 50   # cost map and trail
     assert env._trail[0] == pytest.approx([0.9, 1.5])                # kept in joint space
+
+
+def test_an_unsupported_render_mode_names_the_arm():
+    with pytest.raises(ValueError, match="render_mode: got 'human'; ArmEnv supports None or"):
+        ArmEnv(render_mode="human")

@@ -62,6 +62,9 @@ def test_missing_file(tmp_path):
 def test_corrupt_file(tmp_path):
     path = tmp_path / "bad.npz"
     path.write_bytes(b"not a zip at all")
+    with pytest.raises(DatasetError, match=r"not an .npz archive \(starts with b'not a zi'\)"):
+        load_dataset(path)
+    path.write_bytes(b"PK\x03\x04 but no archive")
     with pytest.raises(DatasetError, match="not a readable .npz dataset"):
         load_dataset(path)
 

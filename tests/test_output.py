@@ -165,6 +165,41 @@ def test_a_folder_the_steps_wrote_can_be_replaced_by_reproduce(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
+    (["record", "--out", "{file}"], "a_file exists in a folder ifc-bench did not make"),
+    (["fit", "--out", "{dir}/thesis.txt"], "thesis.txt exists in a folder ifc-bench did not"),
+    (["evaluate", "--out", "{dir}"], "a_dir holds files ifc-bench did not make (thesis.txt)"),
+    (["evaluate", "--out", "{file}"], "a_file is a file, not a results folder"),
+])
+def test_the_steps_overwrite_no_file_ifc_bench_did_not_make(tmp_path, capsys, args, message):
+    """record, fit and evaluate write into the user's folders only what is new there: an
+    existing file is theirs unless its folder carries ifc-bench's marker (or --force)."""
+    (tmp_path / "a_dir").mkdir()
+    (tmp_path / "a_dir" / "thesis.txt").write_text("my thesis")
+    (tmp_path / "a_file").write_text("mine")
+    args = [a.format(dir=tmp_path / "a_dir", file=tmp_path / "a_file") for a in args]
+    assert cli.main([*args, "--quick"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ifc-bench: error: --out:") and message in err[0]
+    assert "--force" in err[0]
+    assert (tmp_path / "a_file").read_text() == "mine"
+    assert (tmp_path / "a_dir" / "thesis.txt").read_text() == "my thesis"
+    assert sorted(p.name for p in (tmp_path / "a_dir").iterdir()) == ["thesis.txt"]
+
+
+def test_the_steps_replace_their_own_files_and_force_replaces_the_users(tmp_path):
+    out = tmp_path / "results"
+    quick = ["--quick", "--n-train", "12", "--n-test", "3", "--n-steps", "30"]
+    assert cli.main(["record", *quick, "--out", str(out / "demos.npz")]) == 0
+    first = (out / "demos.npz").read_bytes()
+    assert cli.main(["record", *quick, "--seed", "1", "--out", str(out / "demos.npz")]) == 0
+    assert (out / "demos.npz").read_bytes() != first       # replaced: the folder is ours
+    mine = tmp_path / "mine.npz"
+    mine.write_text("not a dataset")
+    assert cli.main(["record", *quick, "--out", str(mine), "--force"]) == 0
+    assert mine.read_bytes()[:2] == b"PK"
+
+
+@pytest.mark.parametrize("args, message", [
     (["record", "--out", "{dir}"], "is a folder; expected a file path"),
     (["fit", "--out", "{file}/models.npz"], "is a file, so"),
     (["evaluate", "--out", "{file}/sub"], "is a file, so"),

@@ -411,6 +411,7 @@ def test_reproduce_never_imports_dask(tmp_path):
 
 @pytest.mark.parametrize("argv, message", [
     (["--seeds", "3-1"], "--seeds: expected a range FIRST-LAST with FIRST <= LAST, got '3-1'"),
+    (["--seeds=-3"], "--seeds: expected seeds >= 0 or ranges FIRST-LAST, got '-3'"),
     (["--n-train", "20,x"], "--n-train: expected an integer, got 'x'"),
     (["--n-train", "6", "--n-components", "6"], "--n-components: expected K < N for every "
      "cell (K to fit, one at least held out), got K = 6 with N = 6"),
