@@ -129,6 +129,8 @@ def read_dictionary_file(path, features):
     1 <= K <= F columns, finite, with no all-zero column. DictionaryFileError otherwise.
     """
     path = Path(path)
+    if path.is_dir():
+        raise DictionaryFileError(f"{path}: a folder; expected a .npy or .npz file")
     if path.suffix not in (".npy", ".npz"):
         raise DictionaryFileError(f"{path}: suffix {path.suffix!r}; expected a .npy or .npz "
                                   f"file")

@@ -75,6 +75,8 @@ def read_npz(path, kind, command):
     """All arrays of an .npz file as a dict; DatasetError naming ``kind`` and ``command``
     (the ifc-bench step that makes the file) if it is missing or unreadable."""
     path = Path(path)
+    if path.is_dir():
+        raise DatasetError(f"{path}: a folder; expected the {kind} file '{command}' writes")
     if not path.is_file():
         raise DatasetError(f"{path}: no such {kind} file (run '{command}' to make one)")
     with open(path, "rb") as handle:

@@ -53,7 +53,8 @@ def test_corrupt_and_foreign_datasets(tmp_path):
                          (broken, "not a readable .npz dataset"),
                          (foreign, "not an ifc-bench dataset"),
                          (pickled, "holds pickled (object) arrays, which ifc-bench never"),
-                         (tmp_path / "missing.npz", "no such dataset file")):
+                         (tmp_path / "missing.npz", "no such dataset file"),
+                         (tmp_path, "a folder; expected the dataset file 'ifc-bench record'")):
         result = run("fit", "--dataset", str(path), "--out", str(tmp_path / "m.npz"))
         assert result.returncode == 2, result.stderr
         assert needle in result.stderr and "Traceback" not in result.stderr
@@ -69,6 +70,17 @@ def test_figures_from_an_incomplete_results_directory(tmp_path):
     assert result.returncode == 2
     assert "missing demos.npz (made by 'ifc-bench record')" in result.stderr
     assert "ifc-bench reproduce --out" in result.stderr
+
+
+@pytest.mark.parametrize("command", ["figures", "identifiability"])
+def test_a_file_given_as_the_results_folder_is_called_one(tmp_path, command):
+    notes = tmp_path / "notes.txt"
+    notes.write_text("mine")
+    result = run(command, "--results", str(notes))
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr == (f"ifc-bench: error: {notes}: a file, not a results folder; "
+                             f"expected one 'ifc-bench reproduce' made\n")
+    assert notes.read_text() == "mine"
 
 
 def test_reproduce_writes_the_schema(quick_results):

@@ -5,6 +5,7 @@ The command is run through ``eval.cli.main`` (this checkout's code, not the inst
 
 import hashlib
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,6 +82,7 @@ def _object_array(path):
 
 BAD = [
     ("missing.npy", None, "cannot be read"),
+    ("folder.npy", Path.mkdir, "folder.npy: a folder; expected a .npy or .npz file"),
     ("garbage.npy", b"\x00garbage", "not a readable .npy/.npz file"),
     ("d.txt", _random(), "suffix '.txt'; expected a .npy or .npz file"),
     ("objects.npy", _object_array, "object array"),

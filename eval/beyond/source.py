@@ -24,6 +24,9 @@ class Reproduction:
     def __init__(self, results_dir):
         self.path = Path(results_dir)
         self.results_path = self.path / "results.json"
+        if self.path.exists() and not self.path.is_dir():
+            raise DatasetError(f"{self.path}: a file, not a results folder; expected one "
+                               f"'ifc-bench reproduce' made")
         if not self.results_path.is_file():
             raise DatasetError(f"{self.results_path}: missing; run 'ifc-bench reproduce --out "
                                f"{self.path}' first")

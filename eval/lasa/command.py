@@ -22,7 +22,7 @@ from ..files import atomic_write, finite_json, write_json_atomic
 from ..output import staged_directory
 from ..sweep.engine import (INSTALL, ClusterUnavailable, connect, dask_available, n_workers,
                             needs_dask)
-from .data import PIN, load_lasa
+from .data import PIN, data_folder, load_lasa
 from .figures import make_figures
 from .loso import leave_one_shape_out
 from .per_shape import leave_one_demonstration_out
@@ -51,7 +51,9 @@ NO_DASK = ("lasa: dask.distributed is not installed, so the held-out shapes run 
 def lasa_engine(scheduler=None, workers=None):
     """``run_lasa``'s engine: ``connect(scheduler, workers)`` to open, or None (in-process)
     when dask is not installed; then a scheduler or worker count asked for is
-    ``ClusterUnavailable``."""
+    ``ClusterUnavailable``. Without the LASA data, ``LasaUnavailableError`` first, so that a
+    user without the extra reads one line, not a note about dask before it."""
+    data_folder()
     if dask_available():
         return functools.partial(connect, scheduler, workers)
     given = [o for o, v in (("--scheduler", scheduler), ("--workers", workers)) if v]

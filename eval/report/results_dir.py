@@ -24,6 +24,9 @@ class ResultsDir:
 
     def __init__(self, path):
         self.path = Path(path)
+        if self.path.exists() and not self.path.is_dir():
+            raise DatasetError(f"{self.path}: a file, not a results folder; expected one "
+                               f"'ifc-bench reproduce' made")
         missing = [f"{name} (made by '{cmd}')" for name, cmd in self.REQUIRED.items()
                    if not (self.path / name).is_file()]
         if missing:
