@@ -107,7 +107,9 @@ def cone_atoms(stats: DemoStats, dictionary, coefficients, *, well_excited=0.5, 
     ``dictionary`` D (F, K) and ``coefficients`` A (N, K) are a fit of ``stats``'s N
     demonstrations (any basis of its span); the cone (``min_volume_cone``) is fitted to the
     rows of A of the ``well_excited`` fraction of demonstrations (at least K) whose DᵀG_iD,
-    D orthonormalized, has the largest smallest eigenvalue (module docstring).
+    D orthonormalized, has the largest smallest eigenvalue (module docstring). ValueError
+    if those rows surround the origin, so that no cone holds them: seen at σ = 0.002 (seed 2's
+    validation split) from 70% of the demonstrations of a fit without EM.
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     coefficients = np.asarray(coefficients, dtype=float)
