@@ -12,10 +12,10 @@ in each row, so the search holds the other rows and solves two linear programs f
 in turn, as MVES does.
 
 The demonstrations that barely excite some direction of the span have coefficients the data
-do not determine there, and a single one of them can hold the cone open: noise-free, on the
-default run's validation split, the demonstrator's cone did not hold the coefficients of the
-least excited demonstrations (min_k w_k·a_i down to −1.6), and the cone found from all of
-them matched 3 of the 6 atoms. ``cone_atoms`` therefore keeps the ``well_excited`` fraction
+do not determine there, and they hold the cone open: noise-free, on the default run's
+validation split, the demonstrator's cone did not hold the coefficients of the least excited
+demonstrations (min_k w_k·a_i down to −1.6), and the cone found from all of them matched 3
+of the 6 atoms. ``cone_atoms`` therefore keeps the ``well_excited`` fraction
 whose Gram matrix DᵀG_iD, in an orthonormal basis of the span, has the largest smallest
 eigenvalue; from half of them all 6 atoms matched (cosine 1.00).
 """
@@ -53,9 +53,9 @@ def min_volume_cone(points, *, n_starts=3, max_sweeps=50, random_state=0):
 
     ``points`` (N, K), N ≥ K, are coefficients in some basis of the span. Each start draws a
     feasible, non-singular W (each row a vertex of its linear program for a random direction
-    off the rows before it), then sweeps
-    over the rows, each replaced by the better of its two linear programs (max and min of
-    det W), until a sweep raises |det W| by less than 1e-9 of itself. Returns W (K, K) of
+    off the rows before it), then sweeps over the rows, each replaced by the better of its two
+    linear programs (max and min of det W), until a sweep raises |det W| by less than 1e-9
+    of itself. Returns W (K, K) of
     the start with the largest |det W|: each row w_k has w_k·m = 1, m the points' mean, and
     R = W⁻¹ holds the cone's edges as columns.
     """
@@ -123,6 +123,11 @@ def cone_atoms(stats: DemoStats, dictionary, coefficients, *, well_excited=0.5, 
     smallest = np.linalg.eigvalsh(np.einsum("fk,nfg,gl->nkl", basis, stats.gram, basis))[:, 0]
     keep = max(k, int(round(well_excited * len(smallest))))
     rows = coefficients[np.argsort(-smallest, kind="stable")[:keep]]
-    w = min_volume_cone(rows, n_starts=n_starts, random_state=random_state)
+    try:
+        w = min_volume_cone(rows, n_starts=n_starts, random_state=random_state)
+    except ValueError:
+        raise ValueError(f"coefficients: no cone {{a : W a ≥ 0}} holds those of the {keep} best "
+                         f"excited demonstrations (they surround the origin); expected a fit's "
+                         f"coefficients near a cone") from None
     atoms = dictionary @ np.linalg.inv(w)
     return atoms / np.linalg.norm(atoms, axis=0)

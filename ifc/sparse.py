@@ -4,10 +4,11 @@ The demonstrator's tasks mix 2 or 3 of its 6 primitives with positive weights
 (``primitives.sample_mixtures``). Eq. 5 with free coefficients cannot use that, and under
 observation noise its optimum leaves one direction of the span far off (README, *Where the
 dictionary does not help*). With each a_i restricted to at most s non-negative entries the
-loss does single out the demonstrator's atoms: on the default run's validation split at
-σ = 0.0005, the fit below started from them stays there (worst atom cosine 0.995), and
-``identify_sparse``, blind, ends in the same minimum (``benchmarks/
-bench_sparse_identification.py``).
+loss does single out the demonstrator's atoms: on 4.2's validation splits of seeds 0–4, the
+fit below started from them stays there (worst atom cosine 0.99–1.00 at σ = 0.0005,
+0.92–0.96 at σ = 0.002), and ``identify_sparse``, blind, ends in the same minimum on all 5
+seeds at σ = 0.0005 and on 2 at σ = 0.002 (``benchmarks/bench_sparse_identification.py``;
+docs/results.md).
 
 - ``sparse_nonneg_code``: the A-step, exact: for each demonstration the best of the
   non-negative least-squares fits on every support of at most s atoms (eq. 6 restricted).

@@ -139,3 +139,6 @@ def test_sparse_inputs_are_checked():
         cone_atoms(stats, dictionary, np.ones((20, 6)), well_excited=0.0)
     with pytest.raises(ValueError, match=r"coefficients: expected shape \(20, 6\)"):
         cone_atoms(stats, dictionary, np.ones((19, 6)))
+    around = np.vstack([np.eye(6), -np.eye(6), np.ones((8, 6))])   # rows on every side of 0
+    with pytest.raises(ValueError, match="coefficients: no cone .* holds those of the 20 best"):
+        cone_atoms(stats, dictionary, around, well_excited=1.0)
