@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DatasetError", "atomic_write", "read_npz", "named_option", "write_json_atomic",
-           "strict_json", "finite_json", "fsync_directory", "umask_mode"]
+__all__ = ["DatasetError", "atomic_write", "check_not_a_file", "read_npz", "named_option",
+           "write_json_atomic", "strict_json", "finite_json", "fsync_directory", "umask_mode"]
 
 
 class DatasetError(ValueError):
@@ -71,6 +71,14 @@ def named_option(option):
         raise DatasetError(f"{option}: {exc}") from None
 
 
+def check_not_a_file(path):
+    """DatasetError if ``path``, given as a results folder, is a file."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise DatasetError(f"{path}: a file, not a results folder; expected one "
+                           f"'ifc-bench reproduce' made")
+
+
 def read_npz(path, kind, command):
     """All arrays of an .npz file as a dict; DatasetError naming ``kind`` and ``command``
     (the ifc-bench step that makes the file) if it is missing or unreadable."""
@@ -87,13 +95,10 @@ def read_npz(path, kind, command):
     try:
         with np.load(path, allow_pickle=False) as data:
             return {name: data[name] for name in data.files}
-    except ValueError as exc:
-        if "pickle" not in str(exc):
-            raise DatasetError(f"{path}: not a readable .npz {kind} file "
-                               f"({type(exc).__name__}: {exc})") from None
-        raise DatasetError(f"{path}: holds pickled (object) arrays, which ifc-bench never "
-                           f"writes; expected the {kind} file '{command}' writes") from None
-    except Exception as exc:  # zipfile and npy-format errors
+    except Exception as exc:  # zipfile, npy-format and pickle errors alike
+        if isinstance(exc, ValueError) and "pickle" in str(exc):
+            raise DatasetError(f"{path}: holds pickled (object) arrays, which ifc-bench never "
+                               f"writes; expected the {kind} file '{command}' writes") from None
         raise DatasetError(f"{path}: not a readable .npz {kind} file "
                            f"({type(exc).__name__}: {exc})") from None
 

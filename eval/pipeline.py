@@ -79,18 +79,22 @@ def fit(dataset: DemoDataset, config: Config, progress=None, on_level=None):
 
 def run_evaluation(dataset: DemoDataset, fitted, config: Config, progress=None, body=None):
     """Evaluate the fitted learners on the body; returns (results dict, samples dict)."""
-    body = body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
-    return _results(dataset, *evaluate(dataset, fitted, body, config, progress), config)
+    return _results(dataset, *evaluate(dataset, fitted, _body_of(dataset, body), config,
+                                       progress), config)
 
 
 def fit_and_evaluate(dataset: DemoDataset, config: Config, progress=None, body=None):
     """``fit``, then ``run_evaluation``, with the fitted levels evaluated here while the
     processes still validate the last ones (``fit_models``' ``on_level``); returns (fitted,
     results, samples), the same bits as the two in turn."""
-    body = body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
-    evaluation = Evaluation(dataset, body, config, progress)
+    evaluation = Evaluation(dataset, _body_of(dataset, body), config, progress)
     fitted = fit(dataset, config, progress, on_level=evaluation.add)
     return (fitted, *_results(dataset, *evaluation.result(), config))
+
+
+def _body_of(dataset: DemoDataset, body=None):
+    """``body``, or the body the dataset was recorded on, at its number of steps."""
+    return body or Body.for_dataset(dataset, dataset.positions.shape[1] - 1)
 
 
 def _results(dataset: DemoDataset, levels, samples, config: Config):

@@ -30,7 +30,8 @@ from .dictionary import DictionaryLearner
 from .linalg import solve_psd
 from .optimize import levenberg_marquardt
 from .regression import DemoStats
-from .steps import PackedGram, a_step, reduced_grams, unit_atoms
+from .steps import (PackedGram, a_step, projected_system_of, reduced_grams, reduced_loss,
+                    unit_atoms)
 from .validation import check_dictionary, check_nonneg, check_positive_int
 
 __all__ = ["sparse_nonneg_code", "sparse_dictionary_fit", "identify_sparse"]
@@ -73,9 +74,7 @@ def sparse_nonneg_code(stats: DemoStats, dictionary, max_support, ridge=0.0):
             coefficients[better] = 0.0
             coefficients[np.ix_(better, idx)] = a[better]
             gain[better] = g[better]
-    loss = float(stats.yy.sum() - 2 * np.vdot(b, coefficients)
-                 + np.vdot(coefficients, np.matmul(m, coefficients[..., None])[..., 0]))
-    return coefficients, loss
+    return coefficients, reduced_loss(stats, b, m, coefficients)
 
 
 def _projected_system(packed: PackedGram, stats: DemoStats, dictionary, coefficients, ridge):
@@ -85,13 +84,9 @@ def _projected_system(packed: PackedGram, stats: DemoStats, dictionary, coeffici
     g_d, m = reduced_grams(stats, dictionary)
     active = coefficients > 0
     both = active[:, :, None] & active[:, None, :]
+    # off the support: no column in G_i D, and an identity that keeps the system invertible
     system = np.where(both, m + ridge * np.eye(k), 0.0) + np.eye(k) * ~active[:, None, :]
-    g_d_active = g_d * active[:, None, :]
-    proj = np.matmul(np.matmul(g_d_active, np.linalg.inv(system)),
-                     np.swapaxes(g_d_active, 1, 2))
-    s, _ = packed.normal_equations(coefficients, minus=proj)
-    residual = stats.moment - np.matmul(g_d, coefficients[..., None])[..., 0]
-    return s, (residual.T @ coefficients).T.reshape(-1)
+    return projected_system_of(packed, stats, g_d * active[:, None, :], system, coefficients)
 
 
 def sparse_dictionary_fit(stats: DemoStats, init, max_support, *, ridge=0.0,

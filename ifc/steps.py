@@ -26,9 +26,9 @@ from .regression import DemoStats
 from .regularizers import lasso_qp, nonneg_qp
 from .validation import check_dictionary, check_nonneg
 
-__all__ = ["dictionary_loss", "reduced_grams", "AStep", "a_step", "infer_coefficients", "PackedGram",
-           "d_step_exact", "gradient_d", "lipschitz_d", "d_step_gradient", "projected_system",
-           "lm_step", "unit_atoms"]
+__all__ = ["dictionary_loss", "reduced_grams", "reduced_loss", "AStep", "a_step",
+           "infer_coefficients", "PackedGram", "d_step_exact", "gradient_d", "lipschitz_d",
+           "d_step_gradient", "projected_system", "projected_system_of", "lm_step", "unit_atoms"]
 
 
 def dictionary_loss(stats: DemoStats, dictionary, coefficients):
@@ -45,6 +45,14 @@ def reduced_grams(stats: DemoStats, dictionary):
     k = dictionary.shape[1]
     g_d = (stats.gram.reshape(n * f, f) @ dictionary).reshape(n, f, k)
     return g_d, (np.swapaxes(g_d, 1, 2).reshape(n * k, f) @ dictionary).reshape(n, k, k)
+
+
+def reduced_loss(stats: DemoStats, b, m, coefficients):
+    """L(D, A) of eq. 5 from the A-step's Dᵀh_i (N, K) and DᵀG_iD (N, K, K): yy − 2bᵀa +
+    aᵀMa summed over the demonstrations, A (N, K) → float."""
+    a = coefficients
+    return float(stats.yy.sum() - 2 * np.vdot(b, a)
+                 + np.vdot(a, np.matmul(m, a[..., None])[..., 0]))
 
 
 class AStep:
@@ -69,8 +77,7 @@ class AStep:
         else:
             a = batched_solve(self.system, b)
         self.coefficients = a
-        self.loss = float(stats.yy.sum() - 2 * np.vdot(b, a)
-                          + np.vdot(a, np.matmul(m, a[..., None])[..., 0]))
+        self.loss = reduced_loss(stats, b, m, a)
         self.objective = self.loss + ridge * float(np.vdot(a, a)) + l1 * float(np.abs(a).sum())
 
 
@@ -190,12 +197,18 @@ def projected_system(packed: PackedGram, stats: DemoStats, a_step: AStep):
     S δ = r with S = Σ_i (a_i a_iᵀ) ⊗ (G_i − P_i), P_i = G_i D (DᵀG_iD)⁻¹ DᵀG_i, and
     r = vec(Σ_i (h_i − G_i D a_i) a_iᵀ). Returns S (FK, FK) and r (FK).
     """
-    a = a_step.coefficients
-    g_d = a_step.g_d                                                           # (N, F, K)
+    return projected_system_of(packed, stats, a_step.g_d, a_step.system, a_step.coefficients)
+
+
+def projected_system_of(packed: PackedGram, stats: DemoStats, g_d, system, coefficients):
+    """``projected_system`` from its parts: G_i D (N, F, K), the A-step's system DᵀG_iD
+    (+ ridge) (N, K, K) and A (N, K). ``sparse`` passes them restricted to each a_i's
+    support."""
+    a = coefficients
     try:
-        inverse = np.linalg.inv(a_step.system)                                 # (N, K, K)
+        inverse = np.linalg.inv(system)                                        # (N, K, K)
     except np.linalg.LinAlgError:
-        inverse = np.linalg.pinv(a_step.system, hermitian=True)
+        inverse = np.linalg.pinv(system, hermitian=True)
     proj = np.matmul(np.matmul(g_d, inverse), np.swapaxes(g_d, 1, 2))          # P_i
     s, _ = packed.normal_equations(a, minus=proj)
     residual = stats.moment - np.matmul(g_d, a[..., None])[..., 0]             # (N, F)

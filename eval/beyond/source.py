@@ -6,7 +6,7 @@ import functools
 from pathlib import Path
 
 from ..dataset import DemoDataset, load_dataset
-from ..files import DatasetError
+from ..files import DatasetError, check_not_a_file
 from ..models import load_models
 from ..paper import load_report_results
 
@@ -24,9 +24,7 @@ class Reproduction:
     def __init__(self, results_dir):
         self.path = Path(results_dir)
         self.results_path = self.path / "results.json"
-        if self.path.exists() and not self.path.is_dir():
-            raise DatasetError(f"{self.path}: a file, not a results folder; expected one "
-                               f"'ifc-bench reproduce' made")
+        check_not_a_file(self.path)
         if not self.results_path.is_file():
             raise DatasetError(f"{self.results_path}: missing; run 'ifc-bench reproduce --out "
                                f"{self.path}' first")

@@ -7,7 +7,7 @@ from pathlib import Path
 from ifc_bench.ifc import CostFunction, RBFFeatures
 
 from ..dataset import load_dataset
-from ..files import DatasetError
+from ..files import DatasetError, check_not_a_file
 from ..models import DICTIONARIES, load_models, model_key
 from ..paper import example_key, load_report_results, load_samples
 
@@ -24,9 +24,7 @@ class ResultsDir:
 
     def __init__(self, path):
         self.path = Path(path)
-        if self.path.exists() and not self.path.is_dir():
-            raise DatasetError(f"{self.path}: a file, not a results folder; expected one "
-                               f"'ifc-bench reproduce' made")
+        check_not_a_file(self.path)
         missing = [f"{name} (made by '{cmd}')" for name, cmd in self.REQUIRED.items()
                    if not (self.path / name).is_file()]
         if missing:
