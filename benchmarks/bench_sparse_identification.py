@@ -57,15 +57,42 @@ def _scores(val, held, dictionary, prior, ridge, max_support):
     return dict(zip(INFERENCES, (gaussian, nonneg, sparse)))
 
 
-def run_cell(seed, level, model, max_support):
+def _cell(seed, level, model):
+    """Seed ``seed``'s validation split at noise level ``level`` under noise model ``model``:
+    (config, train, features, positions, stats, split)."""
     config = Config(seed=seed)
     train = pipeline.record(config)
     split = validation_split(train.positions[:, 0], config.validation_fraction, seed,
                              min_fit=max(config.n_components, train.dictionary.shape[1]))
     noise, r = config.noise_levels[level], config.position_noise[model]
-    features = train.make_features()
     positions = observed_train(train, noise, level, seed)
     stats = train_stats(train, noise, level, seed, response_of(train), positions, r)
+    return config, train, train.make_features(), positions, stats, split
+
+
+def _gaussian(config, train, features, part):
+    """The full learner as ``reproduce`` fits it without the roughness prior: (D, prior)."""
+    model = DictionaryLearner(features, config.n_components, lam=train.lam,
+                              ridge=part.relative_ridge(config.coef_ridge),
+                              n_init=FINAL_STARTS * config.n_init,
+                              random_state=config.seed).fit(part)
+    dictionary, prior, _ = em_dictionary(part, model.components_, model.coefficients_,
+                                         n_iter=EM_ITER)
+    return dictionary, prior
+
+
+def split_data(seed, level=1, model=2):
+    """What ``identify_sparse`` starts from on a cell: (the split's training DemoStats, the
+    features, the Gaussian fit's D, the relative A-step ridge)."""
+    config, train, features, _, stats, (fit, _) = _cell(seed, level, model)
+    part = stats[fit]
+    return part, features, _gaussian(config, train, features, part)[0], part.relative_ridge(
+        config.coef_ridge)
+
+
+def run_cell(seed, level, model, max_support):
+    config, train, features, positions, stats, split = _cell(seed, level, model)
+    noise, r = config.noise_levels[level], config.position_noise[model]
     fit, held_out = split
     val = Validation(features, train.lam, {r: stats[held_out]}, positions[held_out],
                      train.commands[held_out], train.mask[held_out], train.dt,
@@ -85,11 +112,7 @@ def run_cell(seed, level, model, max_support):
 
     record("oracle", true, CoefficientPrior.fit(part, true, train.coefficients[fit]), 0.0)
     t = time.perf_counter()
-    model_ = DictionaryLearner(features, config.n_components, lam=train.lam, ridge=ridge_fit,
-                               n_init=FINAL_STARTS * config.n_init,
-                               random_state=seed).fit(part)
-    gaussian, gaussian_prior, _ = em_dictionary(part, model_.components_, model_.coefficients_,
-                                                n_iter=EM_ITER)
+    gaussian, gaussian_prior = _gaussian(config, train, features, part)
     record("gaussian", gaussian, gaussian_prior, time.perf_counter() - t)
     t = time.perf_counter()
     blind, blind_a, history = identify_sparse(part, features, gaussian, max_support,

@@ -28,7 +28,11 @@ from scipy.optimize import linprog
 from .regression import DemoStats
 from .validation import check_dictionary, check_positive_int
 
-__all__ = ["min_volume_cone", "cone_atoms"]
+__all__ = ["NoConeError", "min_volume_cone", "cone_atoms"]
+
+
+class NoConeError(ValueError):
+    """No pointed cone holds the points: they surround the origin."""
 
 
 def _row_lp(points, mean, objective):
@@ -80,8 +84,8 @@ def min_volume_cone(points, *, n_starts=3, max_sweeps=50, random_state=0):
             found = [x for x in (_row_lp(points, mean, sign * v) for sign in (1.0, -1.0))
                      if x is not None]
             if not found:
-                raise ValueError("points: no cone {a : W a ≥ 0} with W m = 1 holds them "
-                                 "(is their mean inside their cone?)")
+                raise NoConeError("points: no cone {a : W a ≥ 0} with W m = 1 holds them "
+                                  "(is their mean inside their cone?)")
             w[row] = max(found, key=lambda x: abs(x @ v))
         det = abs(np.linalg.det(w))
         for _ in range(max_sweeps):
@@ -125,9 +129,9 @@ def cone_atoms(stats: DemoStats, dictionary, coefficients, *, well_excited=0.5, 
     rows = coefficients[np.argsort(-smallest, kind="stable")[:keep]]
     try:
         w = min_volume_cone(rows, n_starts=n_starts, random_state=random_state)
-    except ValueError:
-        raise ValueError(f"coefficients: no cone {{a : W a ≥ 0}} holds those of the {keep} best "
-                         f"excited demonstrations (they surround the origin); expected a fit's "
-                         f"coefficients near a cone") from None
+    except NoConeError:
+        raise NoConeError(f"coefficients: no cone {{a : W a ≥ 0}} holds those of the {keep} "
+                          f"best excited demonstrations (they surround the origin); expected a "
+                          f"fit's coefficients near a cone") from None
     atoms = dictionary @ np.linalg.inv(w)
     return atoms / np.linalg.norm(atoms, axis=0)

@@ -158,7 +158,7 @@ def _dictionary_learning(stats: DemoStats, n_components, *, init, a_ridge, posit
                 dictionary = d_step_gradient(stats, a_step.coefficients, dictionary,
                                              gradient_steps)
             dictionary = unit_atoms(dictionary)
-            a_step = AStep(stats, dictionary, a_ridge, positive, l1)
+            a_step = AStep(stats, dictionary, a_ridge, positive, l1, near=a_step)
         history.append(a_step.objective)
         if history[-2] - history[-1] <= tol * abs(history[-2]):
             break

@@ -22,9 +22,9 @@ import numpy as np
 
 from .linalg import batched_solve
 from .regression import DemoStats
-from .regularizers import nonneg_qp
+from .regularizers import nonneg_qp, sparse_nonneg_qp
 from .steps import dictionary_loss, reduced_grams
-from .validation import check_coefficients, check_dictionary, check_nonneg
+from .validation import check_coefficients, check_dictionary, check_max_support, check_nonneg
 
 __all__ = ["CoefficientPrior", "infer_with_prior"]
 
@@ -70,7 +70,7 @@ class CoefficientPrior:
 
 
 def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scale=1.0,
-                     ridge=0.0, positive=False):
+                     ridge=0.0, positive=False, max_support=None):
     """Each demonstration's posterior-mode coefficients (module docstring): (M, K).
 
     ``scale`` is s, the weight of the prior relative to empirical Bayes; 0 gives eq. 6.
@@ -78,7 +78,10 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     barely moved determinate). Unlike the A-step's ridge·‖a‖² it does not depend on the
     atoms' basis: with ``scale`` 0, D R infers the same β as D for any invertible R (K, K).
     (The prior's Σ moves with the basis too, but not its floor, ``from_moments``.)
-    ``positive`` keeps the coefficients non-negative.
+    ``positive`` keeps the coefficients non-negative; ``max_support`` s keeps them
+    non-negative with at most s non-zeros (the best support, ``sparse_nonneg_qp``): the prior
+    then holds back the large weights with which a few atoms can fit a demonstration that
+    barely moved.
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     scale = check_nonneg(scale, "scale")
@@ -91,6 +94,8 @@ def infer_with_prior(stats: DemoStats, dictionary, prior: CoefficientPrior, scal
     weight = scale * prior.noise_variance * prior.precision              # (K, K)
     b = stats.moment @ dictionary + weight @ prior.mean
     system = system + weight + ridge * (dictionary.T @ dictionary)
+    if max_support is not None:
+        return sparse_nonneg_qp(system, b, check_max_support(max_support, k))
     if positive:
         return nonneg_qp(system, b)
     return batched_solve(system, b)

@@ -10,26 +10,125 @@ samples, by iteratively reweighted least squares.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.optimize import nnls
 
 from .regression import DemoStats
 from .validation import check_nonneg
 
-__all__ = ["nonneg_qp", "lasso_qp", "huber_fit", "lasso_from_stats"]
+__all__ = ["nonneg_qp", "sparse_nonneg_qp", "lasso_qp", "huber_fit", "lasso_from_stats"]
 
 
-def nonneg_qp(m, b):
-    """min_{a ≥ 0} aᵀ M a − 2bᵀa for each of N problems (M PSD), by NNLS on a square root.
+MAX_CONDITION = 1e8
+"""``nonneg_qp`` pivots on problems whose M has a condition number up to this, and hands the
+others to NNLS."""
+SWAPS = 3
+"""``nonneg_qp`` hands a problem to NNLS after ``SWAPS`` × K swaps."""
 
-    M (N, K, K), b (N, K) → a (N, K). M gets a jitter of 1e-12 times its mean diagonal, so
-    that a singular M (a demonstration that barely moved) still gives a bounded problem.
+
+def nonneg_qp(m, b, support=None):
+    """min_{a ≥ 0} aᵀ M a − 2bᵀa for each of N problems (M PSD): M (N, K, K), b (N, K) → a (N, K).
+
+    M gets a jitter of 1e-12 times its mean diagonal, so that a singular M (a demonstration
+    that barely moved) still gives a bounded problem. The N problems are solved together by
+    block principal pivoting (Kim & Park, SIAM J. Sci. Comput. 2011): guess each support
+    (``support`` (N, K) bool, by default every index; a nearby problem's support saves
+    swaps), solve on it, swap the indices that break the optimality conditions (a ≥ 0 on the
+    support, gradient ≥ 0 off it) until none does. A problem whose M has a condition number
+    over ``MAX_CONDITION``, or that still pivots after ``SWAPS`` × K swaps, is solved by NNLS
+    on a square root of M (``_nnls_each``), as every problem once was. Either answer meets the
+    conditions: it is the one minimum, up to rounding. On the A-steps of
+    ``ifc.sparse.identify_sparse``'s non-negative stage (150 problems of K = 6) a call takes
+    a fifth of NNLS's time, and the objectives agree to 1e-13 (``benchmarks/bench_nonneg.py``).
     """
+    m = _jittered(m)
+    n, k = b.shape
+    out = np.zeros_like(b)
+    # a support's solve loses what NNLS on the square root keeps when M is ill-conditioned
+    eigenvalues = np.linalg.eigvalsh(m)
+    hard = eigenvalues[:, -1] > MAX_CONDITION * eigenvalues[:, 0]
+    if hard.any():
+        out[hard] = _nnls_each(m[hard], b[hard], jittered=True)
+    todo = np.flatnonzero(~hard)
+    if support is None:
+        free = np.ones((n, k), dtype=bool)
+    else:
+        free = np.array(support, dtype=bool)
+        if free.shape != (n, k):
+            raise ValueError(f"support: expected shape {(n, k)}, like b, got {free.shape}")
+    best = np.full(n, k + 1)                             # fewest violations seen
+    grace = np.full(n, 3)                                # full swaps left without progress
+    eye = np.eye(k, dtype=bool)
+    for _ in range(SWAPS * k):
+        if not len(todo):
+            return out
+        mt, bt, ft = m[todo], b[todo], free[todo]
+        # on the support: M_SS a_S = b_S; off it, a = 0 (an identity row keeps S solvable)
+        system = np.where(ft[:, :, None] & ft[:, None, :], mt, eye.astype(float))
+        a = np.linalg.solve(system, np.where(ft, bt, 0.0)[..., None])[..., 0]
+        a[~ft] = 0.0
+        gradient = np.einsum("nij,nj->ni", mt, a) - bt
+        wrong = (ft & (a < 0)) | (~ft & (gradient < 0))
+        count = wrong.sum(axis=1)
+        done = count == 0
+        out[todo[done]] = a[done]
+        # Kim & Park's rule: swap every wrong index while their number falls (or for 3
+        # more swaps), then only the last one, which cannot cycle
+        better = count < best[todo]
+        best[todo[better]] = count[better]
+        grace[todo[better]] = 3
+        full = better | (grace[todo] > 0)
+        grace[todo[~better & full]] -= 1
+        last = k - 1 - np.argmax(wrong[:, ::-1], axis=1)
+        swap = np.where(full[:, None], wrong, eye[last])
+        free[todo] = ft ^ (swap & ~done[:, None])
+        todo = todo[~done]
+    out[todo] = _nnls_each(m[todo], b[todo], jittered=True)
+    return out
+
+
+def sparse_nonneg_qp(m, b, max_support):
+    """min aᵀMa − 2bᵀa over a ≥ 0 with at most ``max_support`` non-zeros, for each of N
+    problems: M (N, K, K) positive definite, b (N, K) → a (N, K).
+
+    Exact, by every support: on each, the unconstrained solution is kept only if every entry
+    is positive and it lowers the objective more than any kept so far (a non-negative optimum
+    with a zero entry is the solution on a smaller support, which is tried too). A problem
+    no support improves on keeps a = 0. M gets ``nonneg_qp``'s jitter on each support.
+    """
+    n, k = b.shape
+    coefficients, gain = np.zeros((n, k)), np.zeros(n)
+    for size in range(1, max_support + 1):
+        for support in itertools.combinations(range(k), size):
+            idx = np.array(support)
+            system = m[:, idx[:, None], idx[None, :]]
+            jitter = 1e-12 * np.maximum(np.trace(system, axis1=1, axis2=2) / size, 1e-300)
+            a = np.linalg.solve(system + jitter[:, None, None] * np.eye(size),
+                                b[:, idx, None])[..., 0]
+            # the objective's fall from a = 0: 2bᵀa − aᵀMa = bᵀa at the solution
+            g = np.einsum("nk,nk->n", b[:, idx], a)
+            better = (a > 0).all(axis=1) & (g > gain)
+            coefficients[better] = 0.0
+            coefficients[np.ix_(better, idx)] = a[better]
+            gain[better] = g[better]
+    return coefficients
+
+
+def _jittered(m):
+    k = m.shape[1]
+    scale = np.maximum(np.trace(m, axis1=1, axis2=2) / k, 1e-300)
+    return m + 1e-12 * scale[:, None, None] * np.eye(k)
+
+
+def _nnls_each(m, b, jittered=False):
+    """``nonneg_qp`` by scipy's NNLS on a square root of each M, one problem at a time."""
     k = m.shape[1]
     out = np.empty_like(b)
     for i in range(m.shape[0]):
-        jitter = 1e-12 * max(np.trace(m[i]) / k, 1e-300)
-        chol = np.linalg.cholesky(m[i] + jitter * np.eye(k))        # M = L Lᵀ
+        mi = m[i] if jittered else m[i] + 1e-12 * max(np.trace(m[i]) / k, 1e-300) * np.eye(k)
+        chol = np.linalg.cholesky(mi)                                 # M = L Lᵀ
         # ‖Lᵀ a − L⁻¹ b‖² = aᵀMa − 2bᵀa + const
         out[i] = nnls(chol.T, np.linalg.solve(chol, b[i]))[0]
     return out
@@ -38,11 +137,12 @@ def nonneg_qp(m, b):
 def lasso_qp(m, b, l1):
     """min_a aᵀ M a − 2bᵀa + l1‖a‖₁ for each of N problems, M (N, K, K), b (N, K) → (N, K).
 
-    Solved exactly as a 2K-dimensional ``nonneg_qp`` on a = a⁺ − a⁻, both ≥ 0.
+    Solved exactly as a 2K-dimensional non-negative problem on a = a⁺ − a⁻, both ≥ 0.
     """
     k = m.shape[1]
     split = np.block([[m, -m], [-m, m]])
-    both = nonneg_qp(split, np.concatenate([b, -b], axis=1) - l1 / 2)
+    # a = a⁺ − a⁻ makes the split singular, which pivoting handles less well than NNLS
+    both = _nnls_each(split, np.concatenate([b, -b], axis=1) - l1 / 2)
     return both[:, :k] - both[:, k:]
 
 

@@ -21,8 +21,6 @@ docs/results.md).
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from .cone import cone_atoms
@@ -30,50 +28,28 @@ from .dictionary import DictionaryLearner
 from .linalg import solve_psd
 from .optimize import levenberg_marquardt
 from .regression import DemoStats
+from .regularizers import sparse_nonneg_qp
 from .steps import (PackedGram, a_step, projected_system_of, reduced_grams, reduced_loss,
                     unit_atoms)
-from .validation import check_dictionary, check_nonneg, check_positive_int
+from .validation import check_dictionary, check_max_support, check_nonneg, check_positive_int
 
 __all__ = ["sparse_nonneg_code", "sparse_dictionary_fit", "identify_sparse"]
-
-
-def _check_support(max_support, k):
-    max_support = check_positive_int(max_support, "max_support")
-    if max_support > k:
-        raise ValueError(f"max_support: expected at most K = {k} atoms per task, got "
-                         f"{max_support}")
-    return max_support
 
 
 def sparse_nonneg_code(stats: DemoStats, dictionary, max_support, ridge=0.0):
     """argmin over a_i ≥ 0 with at most ``max_support`` non-zeros of ‖Y_i − Φ_i D a_i‖² +
     ridge·‖a_i‖², for every demonstration: (A (N, K), the summed loss L of eq. 5).
 
-    Exact: on each support S the unconstrained solution is kept only if every entry is
-    positive; a non-negative optimum with a zero entry is the solution on a smaller support,
-    which is tried too. A demonstration no support fits better than a = 0 keeps a = 0.
+    Exact, by every support (``regularizers.sparse_nonneg_qp``). A demonstration no
+    support fits better than a = 0 keeps a = 0.
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     k = dictionary.shape[1]
-    max_support = _check_support(max_support, k)
+    max_support = check_max_support(max_support, k)
     ridge = check_nonneg(ridge, "ridge")
     _, m = reduced_grams(stats, dictionary)                                   # Dᵀ G_i D
     b = stats.moment @ dictionary                                             # Dᵀ h_i
-    n = len(b)
-    coefficients, gain = np.zeros((n, k)), np.zeros(n)
-    for size in range(1, max_support + 1):
-        for support in itertools.combinations(range(k), size):
-            idx = np.array(support)
-            system = m[:, idx[:, None], idx[None, :]] + ridge * np.eye(size)
-            jitter = 1e-12 * np.maximum(np.trace(system, axis1=1, axis2=2) / size, 1e-300)
-            a = np.linalg.solve(system + jitter[:, None, None] * np.eye(size),
-                                b[:, idx, None])[..., 0]
-            # the objective's fall from a = 0: 2bᵀa − aᵀ(M + ridge)a = bᵀa at the solution
-            g = np.einsum("nk,nk->n", b[:, idx], a)
-            better = (a > 0).all(axis=1) & (g > gain)
-            coefficients[better] = 0.0
-            coefficients[np.ix_(better, idx)] = a[better]
-            gain[better] = g[better]
+    coefficients = sparse_nonneg_qp(m + ridge * np.eye(k), b, max_support)
     return coefficients, reduced_loss(stats, b, m, coefficients)
 
 
@@ -159,7 +135,7 @@ def identify_sparse(stats: DemoStats, features, dictionary, max_support, *, ridg
     """
     dictionary = check_dictionary(dictionary, stats.n_features)
     k = dictionary.shape[1]
-    _check_support(max_support, k)
+    check_max_support(max_support, k)
     l1 = check_nonneg(l1, "l1")
     start = cone_atoms(stats, dictionary, a_step(stats, dictionary, ridge)[0],
                        well_excited=well_excited, random_state=random_state)

@@ -60,10 +60,12 @@ class AStep:
 
     Attributes: ``g_d`` G_i D (N, F, K); ``system`` Dᵀ G_i D (+ ridge·I) (N, K, K);
     ``coefficients`` A (N, K); ``loss`` L(D, A) of eq. 5; ``objective`` the loss plus the
-    coefficients' penalties.
+    coefficients' penalties. ``near``, the A-step at a nearby D, gives a non-negative A-step
+    its supports as the first guess (``regularizers.nonneg_qp``); the answer is the same.
     """
 
-    def __init__(self, stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0):
+    def __init__(self, stats: DemoStats, dictionary, ridge=0.0, positive=False, l1=0.0,
+                 near=None):
         k = dictionary.shape[1]
         # The normal equations of eq. 4's regressor Φ_i D: (Φ_iD)ᵀ(Φ_iD) and (Φ_iD)ᵀY_i.
         self.g_d, m = reduced_grams(stats, dictionary)
@@ -71,7 +73,8 @@ class AStep:
         self.system = m + ridge * np.eye(k) if ridge else m
         if positive:
             # For a ≥ 0, l1·‖a‖₁ = l1·1ᵀa: the sparse problem is NNLS with b − l1/2.
-            a = nonneg_qp(self.system, b - l1 / 2)
+            a = nonneg_qp(self.system, b - l1 / 2,
+                          None if near is None else near.coefficients > 0)
         elif l1:
             a = lasso_qp(self.system, b, l1)
         else:
@@ -232,7 +235,7 @@ def lm_step(packed: PackedGram, stats: DemoStats, dictionary, a_step: AStep, mu,
     def attempt(delta):
         trial_d = dictionary.copy()
         trial_d[:, moving] = unit_atoms(dictionary[:, moving] + delta.reshape(len(moving), f).T)
-        trial = AStep(stats, trial_d, ridge, positive, l1)
+        trial = AStep(stats, trial_d, ridge, positive, l1, near=a_step)
         return trial.objective, (trial_d, trial)
 
     taken, mu = levenberg_marquardt(system, rhs, mu, attempt, a_step.objective)

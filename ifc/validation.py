@@ -12,7 +12,7 @@ import numpy as np
 
 __all__ = ["NotFittedError", "check_is_fitted", "check_coefficients", "check_nonneg",
            "check_positive", "check_positive_int", "check_choice", "check_n_components",
-           "check_dictionary", "check_lam", "check_response"]
+           "check_max_support", "check_dictionary", "check_lam", "check_response"]
 
 
 class NotFittedError(ValueError, AttributeError):
@@ -58,6 +58,14 @@ def check_positive_int(value, name):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{name}: expected an int >= 1, got {value!r}")
     return int(value)
+
+
+def check_max_support(value, k):
+    """``max_support``: an int from 1 to K = ``k``, the atoms a sparse mixture may use."""
+    value = check_positive_int(value, "max_support")
+    if value > k:
+        raise ValueError(f"max_support: expected at most K = {k} atoms per task, got {value}")
+    return value
 
 
 def check_choice(value, name, choices):

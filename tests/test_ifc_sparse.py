@@ -8,7 +8,7 @@ import pytest
 from scipy.optimize import nnls
 
 from ifc_bench.ifc import DemoStats, RBFFeatures, demo_stats, first_order_rollout, match_atoms
-from ifc_bench.ifc.cone import cone_atoms, min_volume_cone
+from ifc_bench.ifc.cone import NoConeError, cone_atoms, min_volume_cone
 from ifc_bench.ifc.primitives import default_dictionary, sample_mixtures
 from ifc_bench.ifc.sparse import identify_sparse, sparse_dictionary_fit, sparse_nonneg_code
 from ifc_bench.ifc.steps import a_step
@@ -140,5 +140,5 @@ def test_sparse_inputs_are_checked():
     with pytest.raises(ValueError, match=r"coefficients: expected shape \(20, 6\)"):
         cone_atoms(stats, dictionary, np.ones((19, 6)))
     around = np.vstack([np.eye(6), -np.eye(6), np.ones((8, 6))])   # rows on every side of 0
-    with pytest.raises(ValueError, match="coefficients: no cone .* holds those of the 20 best"):
+    with pytest.raises(NoConeError, match="coefficients: no cone .* holds those of the 20 best"):
         cone_atoms(stats, dictionary, around, well_excited=1.0)
