@@ -50,7 +50,7 @@ def _config(args, n_atoms=Config.n_components) -> Config:
     values["n_components"] = n_atoms
     for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
                           ("n_components", "n_components"), ("noise_levels", "noise"),
-                          ("position_noise", "position_noise")):     # not on record
+                          ("position_noise", "position_noise"), ("sparse", "sparse")):
         if getattr(args, option, None) is not None:
             values[field] = getattr(args, option)
     config = Config(seed=args.seed, **values)
@@ -141,7 +141,7 @@ class CellsFailed(Exception):
 def _sweep_grid(args):
     """The sweep's Grid: a preset around the options' sizes, or the product of the axes."""
     sizes = dict(QUICK) if args.quick else {}
-    sizes.update({field: getattr(args, field) for field in ("n_test", "position_noise")
+    sizes.update({field: getattr(args, field) for field in ("n_test", "position_noise", "sparse")
                   if getattr(args, field) is not None})
     base = Config(**sizes)
     if args.preset is not None:
@@ -158,7 +158,7 @@ def _sweep_grid(args):
                             args.n_components or (base.n_components,),
                             bodies=args.body or (DEFAULT_BODY,), n_test=base.n_test,
                             n_new_starts=base.n_new_starts, n_init=base.n_init,
-                            position_noise=base.position_noise)
+                            position_noise=base.position_noise, sparse=base.sparse)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 

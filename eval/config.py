@@ -42,6 +42,10 @@ class Config:
     ``ifc.demo_stats``'s generalized least squares for differenced position noise; 0 is
     ordinary least squares, and (0.0,) alone the protocol before issue 10 made these the
     default (``--position-noise``)."""
+    sparse: bool = False
+    """Whether the full learner also tries its sparse model on validation (``--sparse``;
+    ``paper.sparse_fit``). Off by default: over 10 seeds it lowers every level's mean error
+    but fattens its tails, and more of issue 10's targets miss (README, *Results*)."""
 
 
 LEAST_SQUARES = (0.0,)
@@ -54,8 +58,11 @@ QUICK = {"n_train": 40, "n_test": 12, "n_steps": 60, "n_new_starts": 2, "n_init"
 
 
 def config_dict(config: Config) -> dict:
-    """The configuration as results.json and models.npz store it (tuples as lists)."""
+    """The configuration as results.json and models.npz store it (tuples as lists). ``sparse``
+    is stored only when on, so a default run writes what it wrote before the option."""
     d = dataclasses.asdict(config)
     d["noise_levels"] = list(d["noise_levels"])
     d["position_noise"] = list(d["position_noise"])
+    if not d["sparse"]:
+        del d["sparse"]
     return d

@@ -68,6 +68,8 @@ def load_models(path, config: Config, dataset):
     expected = config_dict(config)
     if header["config"] != expected:
         stored = header["config"] if isinstance(header["config"], dict) else {}
+        # sparse is stored only when on (config_dict)
+        stored, expected = {"sparse": False, **stored}, {**expected, "sparse": config.sparse}
         differ = ", ".join(f"{key} {stored.get(key, 'absent')} (this run: {value})"
                            for key, value in expected.items() if stored.get(key) != value)
         raise DatasetError(f"{path}: header.config: fitted with another configuration "

@@ -75,6 +75,7 @@ def _sweep_options(parser):
     parser.add_argument("--quick", action="store_true",
                         help="the reduced sizes of 'reproduce --quick' in every cell")
     _position_noise_option(parser, " in every cell")
+    _sparse_option(parser, " in every cell")
     _cluster_options(parser, "its cells")
 
 
@@ -95,9 +96,16 @@ def _position_noise_option(parser, where=""):
                              "squares; 0 is least squares (default 0,10,100)")
 
 
+def _sparse_option(parser, where=""):
+    parser.add_argument("--sparse", action="store_true",
+                        help=f"the full learner also tries its sparse model on validation{where}"
+                             " (at most 3 non-negative atoms a task; off by default)")
+
+
 def _config_options(parser, fits=False):
-    if fits:  # reproduce, fit, and evaluate, whose --models must have been fitted with it
+    if fits:  # reproduce, fit, and evaluate, whose --models must have been fitted with them
         _position_noise_option(parser)
+        _sparse_option(parser)
     parser.add_argument("--seed", type=field_int("--seed", "seed"), default=0,
                         help="random seed (default 0); the same seed gives the same numbers")
     parser.add_argument("--quick", action="store_true",

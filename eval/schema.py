@@ -208,7 +208,7 @@ CONFIG_FIELDS = {"n_train": Value("int", 1, 100_000), "n_test": Value("int", 1, 
            "n_components": Value("int", 1, 25), "lam": Value("number", above=0),
            "coef_ridge": Value("number", 0),
            "validation_fraction": Value("number", 0.01, 0.99),
-           "n_init": Value("int", 1), "seed": Value("int", 0)}
+           "n_init": Value("int", 1), "seed": Value("int", 0), "sparse": Value("bool")}
 """Config's fields but noise_levels, with their ranges; the command line's options parse to
 the same ranges (``options``)."""
 
@@ -222,8 +222,8 @@ NOISE_RATIO = Value("number", 0, 1e6)
 def check_config(path, field, value) -> Config:
     """The Config a stored configuration gives: Config's keys, each of its type and range."""
     names = [f.name for f in dataclasses.fields(Config)]
-    if isinstance(value, dict) and "position_noise" not in value:
-        value = {**value, "position_noise": list(LEAST_SQUARES)}
+    if isinstance(value, dict):      # keys a file written before their option lacks
+        value = {"position_noise": list(LEAST_SQUARES), "sparse": False, **value}
     expect_object(path, field, value, names)
     unknown = sorted(set(value) - set(names))
     if unknown:

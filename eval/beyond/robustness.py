@@ -47,7 +47,8 @@ def robustness_grid(config: Config, quick=False, bodies=("slider",)) -> Grid:
     return star_grid(seeds, QUICK_AXES if quick else AXES,
                      {**base, "n_components": config.n_components}, preset="robustness",
                      bodies=bodies, n_test=config.n_test, n_new_starts=config.n_new_starts,
-                     n_init=config.n_init, position_noise=config.position_noise)
+                     n_init=config.n_init, position_noise=config.position_noise,
+                     sparse=config.sparse)
 
 
 def section_of(sweep) -> dict:

@@ -16,9 +16,9 @@ from .samples import (SAMPLES_SCHEMA_VERSION, Samples, error_key, example_key, l
 
 __all__ = ["PAPER", "METHODS", "STAND_STILL", "PAIRS", "FIELD_GRID", "N_EXAMPLES", "Protocol",
            "protocol", "example_tasks", "FINAL_STARTS", "fit_models", "fit_messages", "fit_tasks",
-           "experiment_4_1", "experiment_4_2", "Evaluation", "evaluate", "evaluate_messages", "Samples",
-           "error_key", "example_key", "SAMPLES_SCHEMA_VERSION", "load_samples", "samples_header",
-           "check_results_fields", "load_report_results"]
+           "experiment_4_1", "experiment_4_2", "Evaluation", "evaluate", "evaluate_messages",
+           "Samples", "error_key", "example_key", "SAMPLES_SCHEMA_VERSION", "load_samples",
+           "samples_header", "check_results_fields", "load_report_results"]
 
 _EXPERIMENTS = ("Evaluation", "evaluate", "evaluate_messages", "experiment_4_1", "experiment_4_2")
 

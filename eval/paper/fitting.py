@@ -6,6 +6,15 @@ the chosen values. The dictionary methods carry the empirical-Bayes prior of the
 coefficients (``ifc.prior``): the full learner its own fitted A (or, when its EM refinement
 is chosen, ``ifc.em``'s prior), the 4.1 learner and the oracle (the demonstrator's own
 dictionary) the demonstrator's coefficients.
+
+With ``Config.sparse`` (``--sparse``) the full learner also tries a sparse model
+(``tuning.SPARSE_SUPPORT``): under each noise model, from the atoms of its best setting, the
+blind search ``ifc.sparse.identify_sparse`` for atoms whose tasks mix at most 3 of them with
+weights ≥ 0, each task then inferred as such a mixture under the prior of the fit's
+coefficients. If a sparse row validates best it is fitted again on all the demonstrations,
+and the 4.1 learner and the oracle then infer sparsely too, each with its own best sparse
+setting; otherwise all three infer with the Gaussian prior. So the references always share
+the full learner's inference.
 """
 
 from __future__ import annotations
@@ -21,7 +30,8 @@ from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
-from .tuning import GRIDS, Validation, best_params, refinements, validation_split
+from .sparse_fit import GAUSSIAN_SETTING, gaussian_fallback, same_inference, sparse_fit
+from .tuning import GRIDS, Validation, best_params, refinements, sparse_settings, validation_split
 
 __all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
 
@@ -111,7 +121,9 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     for noise model ``model``, the index of its ratio r in ``Config.position_noise``: every
     cost method's grid scored on the held-out demonstrations under that model. The first
     model's table has behavior cloning's rows too (it has no noise model), and says the
-    level's first message."""
+    level's first message. With ``config.sparse`` the dictionary methods' rows end with
+    their sparse settings', the full learner's from its sparse fit, started from the atoms
+    of its best setting (``sparse_fit``), when a cone holds their coefficients."""
     noise = config.noise_levels[level_index]
     r = config.position_noise[model]
     if model == 0 and say is not None:
@@ -119,19 +131,21 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     features = train.make_features()
     positions = observed_train(train, noise, level_index, config.seed)
     stats = train_stats(train, noise, level_index, config.seed, response_of(train), positions, r)
-    fit, held = split
-    val = Validation(features, train.lam, {r: stats[held]}, positions[held],
-                     train.commands[held], train.mask[held], train.dt,
-                     mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
+    val = _validation(train, config, features, positions, stats, split, r)
+    fit = split[0]
     part = stats[fit]
     for method in ("flat", "flat_roughness"):
         val.try_method(method, position_noise=r)
     if model == 0:
         val.try_method("behavior_cloning")
-    val.try_method("from_coefficients", _known(features, part, train.coefficients[fit],
-                                               train.lam), position_noise=r)
-    val.try_method("oracle", _known(features, part, train.coefficients[fit], train.lam,
-                                    train.dictionary), position_noise=r)
+    known = {"from_coefficients": _known(features, part, train.coefficients[fit], train.lam),
+             "oracle": _known(features, part, train.coefficients[fit], train.lam,
+                              train.dictionary)}
+    for method, model_of in known.items():
+        val.try_method(method, model_of, position_noise=r)
+        if config.sparse:
+            val.try_method(method, model_of, position_noise=r, settings=sparse_settings())
+    fits = {}
     for roughness in GRIDS["full"]["roughness"]:
         fitted = _full(features, part, config, train.lam, roughness,
                        1 if roughness else FINAL_STARTS)
@@ -139,10 +153,27 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
         ends = {ridge: _polished(features, part, fitted, train.lam, ridge, config)
                 for ridge in dict.fromkeys(em["fit_ridge"] for em in settings)}
         for em in settings:
-            val.try_method("full", _refined(part, ends[em["fit_ridge"]], em["em_iter"],
-                                            em["em_roughness"]),
-                           fixed={"roughness": roughness, **em}, position_noise=r)
+            setting = {"roughness": roughness, **em}
+            fits[tuple(setting.values())] = _refined(part, ends[em["fit_ridge"]],
+                                                     em["em_iter"], em["em_roughness"])
+            val.try_method("full", fits[tuple(setting.values())], fixed=setting,
+                           position_noise=r)
+    if config.sparse:       # the sparse fit, from the setting that validated best
+        best = best_params(val.table["full"])
+        setting = {name: best[name] for name in GAUSSIAN_SETTING}
+        sparse = sparse_fit(features, part, fits[tuple(setting.values())][0], config)
+        if sparse is not None:
+            val.try_method("full", sparse, position_noise=r, settings=sparse_settings(setting))
     return val.table
+
+
+def _validation(train: DemoDataset, config: Config, features, positions, stats, split, r):
+    """The ``Validation`` of the held-out demonstrations ``split[1]`` under noise model r,
+    from their observed ``positions`` and ``stats``."""
+    held = split[1]
+    return Validation(features, train.lam, {r: stats[held]}, positions[held],
+                      train.commands[held], train.mask[held], train.dt,
+                      mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
 
 
 def _merged(tables):
@@ -163,20 +194,21 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None)
     response = response_of(train)
     positions = observed_train(train, noise, level_index, config.seed)
     chosen = {method: dict(best_params(rows)) for method, rows in table.items()}
-    # each cost method is fitted under the noise model it chose
-    by_model = {r: train_stats(train, noise, level_index, config.seed, response, positions, r)
-                for r in dict.fromkeys(params["position_noise"] for params in chosen.values()
-                                       if "position_noise" in params)}
-    stats_of = {method: by_model[params["position_noise"]]
-                for method, params in chosen.items() if "position_noise" in params}
+    by_model = {}
+
+    def stats_at(r):
+        """The training statistics under noise model r, each method's own choice."""
+        if r not in by_model:
+            by_model[r] = train_stats(train, noise, level_index, config.seed, response,
+                                      positions, r)
+        return by_model[r]
+
     say(messages[1])
-    d_coef, coef_prior = _known(features, stats_of["from_coefficients"], train.coefficients,
-                                train.lam)
     first_order = DictionaryFromCoefficients(features, lam=train.lam).fit(
         train_stats(train, noise, level_index, config.seed, (1.0,), positions),
         train.coefficients)
     say(messages[2])
-    stats = stats_of["full"]
+    stats = stats_at(chosen["full"]["position_noise"])
     fitted_full = _polished(features, stats,
                             _full(features, stats, config, train.lam, chosen["full"]["roughness"],
                                   FINAL_STARTS),
@@ -184,10 +216,21 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None)
     full = fitted_full[2]
     d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
                                   chosen["full"]["em_roughness"])
+    if chosen["full"].get("max_support"):
+        sparse = sparse_fit(features, stats, d_full, config)
+        if sparse is not None:
+            d_full, full_prior = sparse
+        else:
+            chosen["full"] = gaussian_fallback(table["full"], chosen["full"])
+    # the 4.1 learner and the oracle infer as the full learner does, sparse or not
+    for method in ("from_coefficients", "oracle"):
+        chosen[method] = same_inference(table[method], chosen["full"])
+    d_coef, coef_prior = _known(features, stats_at(chosen["from_coefficients"]["position_noise"]),
+                                train.coefficients, train.lam)
     loss = a_step(stats, d_full, stats.relative_ridge(config.coef_ridge))[1]
     priors = {"from_coefficients": coef_prior, "full": full_prior,
-              "oracle": _known(features, stats_of["oracle"], train.coefficients,
-                               train.lam, train.dictionary)[1]}
+              "oracle": _known(features, stats_at(chosen["oracle"]["position_noise"]),
+                               train.coefficients, train.lam, train.dictionary)[1]}
     return {"from_coefficients": d_coef, "full": d_full,
             "from_coefficients_first_order": first_order.components_,
             "priors": priors, "hyperparameters": chosen, "validation": table,

@@ -4,7 +4,10 @@ One definition serves the validation split (``tuning``) and the test tasks (``ex
 so a method is scored the same way where its hyperparameters are chosen and where it is
 reported. Ridges and roughness weights are relative to the demonstrations' Gram matrices'
 mean diagonal (``DemoStats.relative_ridge``); ``prior_scale`` is the weight s of the
-empirical-Bayes prior on the coefficients (``ifc.prior``).
+empirical-Bayes prior on the coefficients (``ifc.prior``). A dictionary method's setting
+with ``max_support`` s > 0 infers a non-negative mixture of at most s atoms under that prior
+(``ifc.infer_with_prior``; all K of them if K ≤ s), the full learner's of its sparse fit
+(``tuning.SPARSE_SUPPORT``).
 """
 
 from __future__ import annotations
@@ -33,8 +36,15 @@ def cost_betas(method, stats, features, params, model=None, coef_ridge=0.0):
     if method in DICTIONARY_METHODS:
         dictionary, prior = model
         return mix(dictionary, infer_with_prior(stats, dictionary, prior, params["prior_scale"],
-                                                ridge=stats.relative_ridge(coef_ridge)))
+                                                ridge=stats.relative_ridge(coef_ridge),
+                                                max_support=_support(params, dictionary)))
     raise ValueError(f"method: expected one of {COST_METHODS}, got {method!r}")
+
+
+def _support(params, dictionary):
+    """A setting's bound on the atoms a task mixes, at most the dictionary's K; None if
+    Gaussian."""
+    return min(params["max_support"], dictionary.shape[1]) if params.get("max_support") else None
 
 
 def fit_cloner(features, positions, commands, mask, dt, params) -> BehaviorCloning:

@@ -33,13 +33,16 @@ class Cell:
     n_init: int = Config.n_init
     position_noise: tuple = Config.position_noise
     """The noise models the cost methods choose from (``Config.position_noise``)."""
+    sparse: bool = Config.sparse
+    """Whether the full learner also tries its sparse model (``Config.sparse``)."""
 
     def config(self) -> Config:
         """The reproduction's Config this cell runs (one noise level)."""
         return Config(seed=self.seed, noise_levels=(float(self.noise),), n_train=self.n_train,
                       n_steps=self.n_steps, n_components=self.n_components, n_test=self.n_test,
                       n_new_starts=self.n_new_starts, n_init=self.n_init,
-                      position_noise=tuple(float(r) for r in self.position_noise))
+                      position_noise=tuple(float(r) for r in self.position_noise),
+                      sparse=self.sparse)
 
     def __post_init__(self):
         if self.body not in BODIES:
@@ -64,8 +67,10 @@ class Cell:
     @staticmethod
     def stored(record: dict) -> dict:
         """A cell's dict as stored: one written before bodies were an axis is the slider's,
-        one written before noise models were a setting used least squares."""
-        return {"body": DEFAULT_BODY, "position_noise": list(LEAST_SQUARES), **record}
+        one written before noise models were a setting used least squares, one written
+        before ``--sparse`` no sparse model."""
+        return {"body": DEFAULT_BODY, "position_noise": list(LEAST_SQUARES), "sparse": False,
+                **record}
 
 
 def stored_grid(record: dict) -> dict:

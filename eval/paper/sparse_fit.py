@@ -1,0 +1,59 @@
+"""The full learner's sparse model in 4.2: its fit, and the choices that follow from it.
+
+``fitting`` validates the sparse fit beside the full learner's Gaussian settings
+(``tuning.sparse_settings``); these are the pieces it calls.
+"""
+
+from __future__ import annotations
+
+from ifc_bench.ifc import CoefficientPrior
+from ifc_bench.ifc.cone import NoConeError
+from ifc_bench.ifc.sparse import identify_sparse
+
+from ..config import Config
+from .tuning import SPARSE_SUPPORT, best_params
+
+__all__ = ["SPARSE_FIT_ITER", "GAUSSIAN_SETTING", "sparse_fit", "gaussian_fallback",
+           "same_inference"]
+
+SPARSE_FIT_ITER = 100
+"""At most this many steps of the sparse fit (``ifc.sparse.sparse_dictionary_fit``). On the
+10 validation cells of ``benchmarks/bench_sparse_identification.py`` (seeds 0–4, σ = 0.0005
+and 0.002, default sizes) it took 9–64; at the ``--quick`` sizes it crawled for 165–1,000
+steps (1.1–6.4 s) into minima the validation rejected (field errors over 1)."""
+
+GAUSSIAN_SETTING = ("roughness", "fit_ridge", "em_iter", "em_roughness")
+"""The full learner's setting of its fit, before inference (``tuning.GRIDS``)."""
+
+
+def sparse_fit(features, stats, dictionary, config: Config):
+    """The sparse fit (``ifc.sparse.identify_sparse``, ``tuning.SPARSE_SUPPORT`` atoms a task
+    at most) from the full learner's atoms ``dictionary``, and the prior of its
+    coefficients: (D, prior), or None where no cone holds the fit's coefficients (seen once,
+    at σ = 0.002, from a fit without EM; ``ifc.cone.cone_atoms``)."""
+    try:
+        sparse, coefficients, _ = identify_sparse(
+            stats, features, dictionary, min(SPARSE_SUPPORT, dictionary.shape[1]),
+            ridge=stats.relative_ridge(config.coef_ridge), max_iter=SPARSE_FIT_ITER,
+            random_state=config.seed)
+    except NoConeError:
+        return None
+    return sparse, CoefficientPrior.fit(stats, sparse, coefficients)
+
+
+def gaussian_fallback(rows, chosen):
+    """The full learner's setting when its sparse fit, chosen on ``rows`` (its validation
+    rows), finds no cone on all the demonstrations: the same fit under the same noise model,
+    inferred with its best Gaussian row, and ``sparse_failed`` 1 to say so."""
+    same = [row for row in rows if not row["params"].get("max_support")
+            and all(row["params"][name] == chosen[name]
+                    for name in (*GAUSSIAN_SETTING, "position_noise"))]
+    return {**best_params(same), "sparse_failed": 1}
+
+
+def same_inference(rows, full):
+    """A reference's setting (the 4.1 learner's, the oracle's): its best of ``rows`` that
+    infer as the full learner's setting ``full`` does, sparse or with the Gaussian prior."""
+    sparse = bool(full.get("max_support"))
+    return dict(best_params([row for row in rows
+                             if bool(row["params"].get("max_support")) == sparse]))
