@@ -74,3 +74,21 @@ def gl():
     if not ok:
         pytest.skip(f"no OpenGL backend can render here: {message}")
     return message
+
+
+def mixture_stats(n, noise, seed=0, t=60):
+    """n first-order demonstrations of the default dictionary's mixtures, t steps each,
+    observed with noise: (features, dictionary, coefficients, DemoStats)."""
+    import numpy as np
+
+    from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
+    from ifc_bench.ifc import RBFFeatures, demo_stats, first_order_rollout, mix
+    rng = np.random.default_rng(seed)
+    features = RBFFeatures()
+    dictionary = default_dictionary(features)
+    coefficients = sample_mixtures(rng, n)
+    positions, mask = first_order_rollout(features, mix(dictionary, coefficients),
+                                          rng.uniform(0, 1, (n, 2)), t, dt=0.02)
+    seen = positions + rng.normal(0, noise, positions.shape) if noise else positions
+    return features, dictionary, coefficients, demo_stats(None, features, positions=seen,
+                                                          mask=mask, dt=0.02)

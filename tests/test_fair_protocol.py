@@ -6,6 +6,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from conftest import mixture_stats
+
 from ifc_bench.eval.blas import one_blas_thread
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
@@ -13,23 +15,9 @@ from ifc_bench.eval.paper.methods import COST_METHODS
 from ifc_bench.eval.paper.fitting import FINAL_STARTS, _full, _polished, _refined
 from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
                                          candidates, refinements, validation_split)
-from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
-from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, RBFFeatures, demo_stats,
-                           first_order_rollout, infer_coefficients, infer_with_prior, mix,
-                           policy_metric, principal_angles, state_grid)
+from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, infer_coefficients,
+                           infer_with_prior, mix, policy_metric, principal_angles, state_grid)
 from ifc_bench.ifc.em import em_dictionary
-
-
-def _stats(n, noise, seed=0, t=60):
-    rng = np.random.default_rng(seed)
-    features = RBFFeatures()
-    dictionary = default_dictionary(features)
-    coefficients = sample_mixtures(rng, n)
-    positions, mask = first_order_rollout(features, mix(dictionary, coefficients),
-                                          rng.uniform(0, 1, (n, 2)), t, dt=0.02)
-    seen = positions + rng.normal(0, noise, positions.shape) if noise else positions
-    return features, dictionary, coefficients, demo_stats(None, features, positions=seen,
-                                                          mask=mask, dt=0.02)
 
 
 def test_the_split_is_disjoint_complete_seeded_and_blind_to_the_order():
@@ -84,7 +72,7 @@ def test_a_setting_whose_field_is_not_finite_is_never_chosen():
 
 
 def test_a_fit_continued_at_a_smaller_ridge_recovers_the_span_noise_free():
-    features, dictionary, _, stats = _stats(40, 0.0)
+    features, dictionary, _, stats = mixture_stats(40, 0.0)
     config = Config(n_init=1)
     fitted = _full(features, stats, config, 1.0, 0.0)
     assert _polished(features, stats, fitted, 1.0, config.coef_ridge, config) is fitted
@@ -98,16 +86,16 @@ def test_a_fit_continued_at_a_smaller_ridge_recovers_the_span_noise_free():
 
 @pytest.mark.slow  # measured over 5 s (README, Tests)
 def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
-    # Measured on 40 data sets _stats(30, 0.0, seed), BLAS on one thread: ended at 1e-12, the
-    # fit continued from 1e-8 stopped more than 5° off on 2 (seeds 24 and 34: 52° and 74°),
-    # one run at 1e-12 from the flat start on 3 (7, 10 and 25: 78–89°), and the lower
-    # objective of the two on none (at most 2.3°).
+    # Measured on 40 data sets mixture_stats(30, 0.0, seed), BLAS on one thread: ended at
+    # 1e-12, the fit continued from 1e-8 stopped more than 5° off on 2 (seeds 24 and 34: 52°
+    # and 74°), one run at 1e-12 from the flat start on 3 (7, 10 and 25: 78–89°), and the
+    # lower objective of the two on none (at most 2.3°).
     # Which fits stop depends on rounding, so the test asks that each kind stops on one here.
     from ifc_bench.eval.blas import one_blas_thread
     config = Config(n_init=1)
     stuck = {"continued": False, "direct": False}
     for seed in (7, 24, 34):
-        features, dictionary, _, stats = _stats(30, 0.0, seed)
+        features, dictionary, _, stats = mixture_stats(30, 0.0, seed)
         ridge = stats.relative_ridge(FIT_RIDGES[1])
         with one_blas_thread():
             fitted = _full(features, stats, config, 1.0, 0.0)
@@ -124,7 +112,7 @@ def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
 
 
 def test_released_em_starts_from_the_rough_fit_and_drops_its_prior():
-    features, _, _, stats = _stats(80, 0.002)
+    features, _, _, stats = mixture_stats(80, 0.002)
     fitted = _full(features, stats, Config(n_init=1), 1.0, 1e-2)
     model = fitted[2]
     kept, _ = _refined(stats, fitted, 20)
@@ -137,12 +125,12 @@ def test_released_em_starts_from_the_rough_fit_and_drops_its_prior():
 
 
 def test_the_prior_is_eq_6_without_noise_and_helps_under_it():
-    _, dictionary, coefficients, clean = _stats(120, 0.0)
+    _, dictionary, coefficients, clean = mixture_stats(120, 0.0)
     prior = CoefficientPrior.fit(clean, dictionary, coefficients)
     assert prior.noise_variance < 1e-12
     np.testing.assert_allclose(infer_with_prior(clean, dictionary, prior, 1.0),
                                infer_coefficients(clean, dictionary), atol=1e-6)
-    _, _, _, noisy = _stats(120, 0.002)
+    _, _, _, noisy = mixture_stats(120, 0.002)
     prior = CoefficientPrior.fit(noisy, dictionary, coefficients)
     assert prior.noise_variance > 1e-6
     plain = np.abs(infer_with_prior(noisy, dictionary, prior, 0.0) - coefficients).mean()
@@ -196,7 +184,7 @@ def test_more_starts_never_keep_a_higher_objective():
     lower = 0
     with one_blas_thread():                        # as every command fits: 0.2 s a start
         for seed in range(3):
-            features, _, _, stats = _stats(30, 0.0005, seed)
+            features, _, _, stats = mixture_stats(30, 0.0005, seed)
             few, many = (DictionaryLearner(features, 6, ridge=stats.relative_ridge(1e-8),
                                            n_init=n, escapes=(), random_state=seed).fit(stats)
                          for n in (1, FINAL_STARTS))
