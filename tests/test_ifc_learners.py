@@ -182,14 +182,17 @@ def test_escapes_leave_the_minimum_the_continuation_stops_in():
     assert model.n_iter_ > alone.n_iter_
 
 
+@pytest.mark.slow
 def test_a_fit_from_an_init_array_escapes_the_minimum_it_starts_in():
     # The full learner's fit ridge 1e-12 (eval.paper.tuning.FIT_RIDGES) continues a fit at
-    # 1e-8. Measured on 40 such data sets, BLAS on one thread: at K alone the continued fit
-    # stops more than 10° off on 8, with the escapes on 2. These three are of the 8 (58°,
-    # 69° and 40° alone; 0.01–0.13° with the escapes); which stop depends on rounding.
+    # 1e-8. Which of these 40 data sets leave that fit stuck depends on the machine's
+    # rounding, BLAS on one thread: more than 10° off at K alone on 8 and with the escapes
+    # on 2 (seeds 0, 16, 31 among the 8) on one machine, on 4 (seeds 6, 8, 12, 37) and 0 on
+    # another. So the test counts, over all 40, rather than naming seeds.
     from ifc_bench.eval.blas import one_blas_thread
-    left = []
-    for seed in (0, 16, 31):
+    stuck = np.zeros(2, dtype=int)
+    left = 0
+    for seed in range(40):
         dictionary, stats = _default_mixtures(seed)
         ridge = stats.relative_ridge(1e-12)
         with one_blas_thread():
@@ -197,11 +200,13 @@ def test_a_fit_from_an_init_array_escapes_the_minimum_it_starts_in():
             alone = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
                                       escapes=()).fit(stats)
             model = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_).fit(stats)
-        assert model.loss_history_[-1] <= alone.loss_history_[-1]
-        angles = [np.degrees(principal_angles(dictionary, m.components_)).max()
-                  for m in (alone, model)]
-        left.append(angles[0] > 10 and angles[1] < 0.5 and model.loss_ < 1e-12 * stats.yy.sum())
-    assert any(left), "no continued fit here was stuck and then left by the escapes"
+        assert model.loss_history_[-1] <= alone.loss_history_[-1], seed
+        angles = np.array([np.degrees(principal_angles(dictionary, m.components_)).max()
+                           for m in (alone, model)])
+        stuck += angles > 10
+        left += bool(angles[0] > 10 and angles[1] < 0.5 and model.loss_ < 1e-12 * stats.yy.sum())
+    assert left >= 1, "no continued fit here was stuck and then left by the escapes"
+    assert stuck[1] < stuck[0], f"stuck more than 10° off: {stuck[0]} alone, {stuck[1]} escaping"
     with one_blas_thread():                 # overparam=0: no room for an escape either
         no_room = DictionaryLearner(FEATURES, 6, ridge=ridge, init=start.components_,
                                     overparam=0).fit(stats)
