@@ -29,7 +29,8 @@ from .memory import memory_refusal, picture_processes
 from .minari_io import (PREFIX, MinariUnavailableError, check_dataset_id, export_minari,
                         load_demonstrations, require_minari)
 from .models import load_models, save_models
-from .options import SECTION_COMMANDS, UsageError, build_parser, check_option_order
+from .options import (SECTION_COMMANDS, UsageError, build_parser, check_dataset_matches,
+                      check_option_order, config_of)
 from .output import OutputError, check_out, claim, staged_directory
 from .paper import evaluate_messages, fit_messages, load_report_results
 from .processes import ProcessDied, usable_cores
@@ -42,42 +43,6 @@ from .sweep.presets import PRESETS
 from .sweep.run import run_sweep
 
 __all__ = ["main"]
-
-
-def _config(args, n_atoms=Config.n_components) -> Config:
-    """The Config the options give; K defaults to the demonstrator's ``n_atoms``."""
-    values = dict(QUICK) if args.quick else {}
-    values["n_components"] = n_atoms
-    for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
-                          ("n_components", "n_components"), ("noise_levels", "noise"),
-                          ("position_noise", "position_noise"), ("sparse", "sparse")):
-        if getattr(args, option, None) is not None:
-            values[field] = getattr(args, option)
-    config = Config(seed=args.seed, **values)
-    # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
-    # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.
-    if args.n_components is not None and config.n_components >= config.n_train:
-        raise UsageError(f"--n-components: expected K < N = {config.n_train} training "
-                         f"demonstrations (K to fit, one at least held out for validation), "
-                         f"got {config.n_components}")
-    if n_atoms >= config.n_train:
-        if getattr(args, "dictionary", None) is not None:
-            raise UsageError(f"--dictionary: {n_atoms} atoms, not fewer than the N = "
-                             f"{config.n_train} training demonstrations; expected K < N (the "
-                             f"4.1 learner fits every atom from known coefficients)")
-        raise UsageError(f"--n-train: expected more than the demonstrator's K = {n_atoms} "
-                         f"atoms (the 4.1 learner fits every one from known coefficients, "
-                         f"one demonstration at least held out), got N = {config.n_train}")
-    return config
-
-
-def _check_dataset_matches(dataset, config: Config):
-    n_steps, seed = dataset.positions.shape[1] - 1, dataset.meta.get("seed")
-    if (len(dataset), n_steps, seed) != (config.n_train, config.n_steps, config.seed):
-        raise UsageError(
-            f"--dataset: holds {len(dataset)} demonstrations of {n_steps} steps recorded with "
-            f"seed {seed}, but the options ask for N={config.n_train}, T={config.n_steps}, "
-            f"seed {config.seed}; pass the same options as to 'ifc-bench record'")
 
 
 def _demonstrator(args, lam, ctrl_range):
@@ -229,15 +194,15 @@ def _run(args):
     dataset = demonstrator = None
     if args.command in ("fit", "evaluate"):
         dataset = load_demonstrations(args.dataset)   # demos.npz, or minari:NAME
-        config = _config(args, dataset.dictionary.shape[1])
-        _check_dataset_matches(dataset, config)
+        config = config_of(args, dataset.dictionary.shape[1])
+        check_dataset_matches(dataset, config)
     else:  # record, reproduce: the dictionary is checked before any work
         if args.dictionary is None:
-            config = _config(args)
+            config = config_of(args)
         else:
             ctrl_range = Body.ctrl_range(args.body)  # compiles the MJCF: only for --dictionary
             demonstrator = _demonstrator(args, Config.lam, ctrl_range)
-            config = _config(args, demonstrator.dictionary.shape[1])
+            config = config_of(args, demonstrator.dictionary.shape[1])
             _scaling_note(demonstrator, ctrl_range)
     refusal = memory_refusal(config)   # before the work, not a MemoryError deep in it
     if refusal is not None:

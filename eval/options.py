@@ -7,12 +7,13 @@ import sys
 from pathlib import Path
 
 from .beyond import SECTIONS
-from .config import QUICK
+from .config import QUICK, Config
 from .option_values import (body_name, body_names, field_int, field_ints, int_in, noise_levels,
                             noise_ratios, scheduler_address, seed_list)
 from .sweep.presets import PRESETS
 
-__all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order"]
+__all__ = ["UsageError", "SECTION_COMMANDS", "build_parser", "check_option_order", "config_of",
+           "check_dataset_matches"]
 
 SECTION_COMMANDS = {name.replace("_", "-"): name for name in SECTIONS}
 """Subcommand → section name, one per experiment beyond the paper."""
@@ -50,6 +51,46 @@ def check_option_order(argv, parser):
             raise UsageError(f"{token}: options go after the command, e.g. 'ifc-bench "
                              f"reproduce {token} ...'; expected one of {', '.join(commands)} "
                              f"first")
+
+
+def config_of(args, n_atoms=Config.n_components) -> Config:
+    """The Config the options give; K defaults to the demonstrator's ``n_atoms``."""
+    values = dict(QUICK) if args.quick else {}
+    values["n_components"] = n_atoms
+    for field, option in (("n_train", "n_train"), ("n_test", "n_test"), ("n_steps", "n_steps"),
+                          ("n_components", "n_components"), ("noise_levels", "noise"),
+                          ("position_noise", "position_noise"), ("sparse", "sparse")):
+        if getattr(args, option, None) is not None:
+            values[field] = getattr(args, option)
+    config = Config(seed=args.seed, **values)
+    # K demonstrations to fit, and at least one held out to choose the hyperparameters; the
+    # 4.1 learner and the oracle fit the demonstrator's K_demo atoms, so as many again.
+    if args.n_components is not None and config.n_components >= config.n_train:
+        raise UsageError(f"--n-components: expected K < N = {config.n_train} training "
+                         f"demonstrations (K to fit, one at least held out for validation), "
+                         f"got {config.n_components}")
+    if n_atoms >= config.n_train:
+        if getattr(args, "dictionary", None) is not None:
+            raise UsageError(f"--dictionary: {n_atoms} atoms, not fewer than the N = "
+                             f"{config.n_train} training demonstrations; expected K < N (the "
+                             f"4.1 learner fits every atom from known coefficients)")
+        raise UsageError(f"--n-train: expected more than the demonstrator's K = {n_atoms} "
+                         f"atoms (the 4.1 learner fits every one from known coefficients, "
+                         f"one demonstration at least held out), got N = {config.n_train}")
+    return config
+
+
+def check_dataset_matches(dataset, config: Config):
+    """UsageError unless ``dataset`` holds the N, T and seed that ``config`` asks for."""
+    n_steps, seed = dataset.positions.shape[1] - 1, dataset.meta.get("seed")
+    if (len(dataset), n_steps, seed) != (config.n_train, config.n_steps, config.seed):
+        asked = (config.n_train, config.n_steps)
+        quick = (len(dataset), n_steps) == (QUICK["n_train"], QUICK["n_steps"]) != asked
+        raise UsageError(
+            f"--dataset: holds {len(dataset)} demonstrations of {n_steps} steps recorded with "
+            f"seed {seed}, but the options ask for N={config.n_train}, T={config.n_steps}, "
+            f"seed {config.seed}; pass the same options as to 'ifc-bench record'"
+            + (" (--quick's sizes: add --quick)" if quick else ""))
 
 
 def _sweep_options(parser):

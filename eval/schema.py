@@ -178,6 +178,12 @@ def parse_json(path, field, text):
     return value
 
 
+FILE_KINDS = {"dataset": (("lam", "dt", "features", "meta"), "ifc-bench record"),
+              "models": (("config", "fits"), "ifc-bench fit"),
+              "samples": (("ifc_bench_version",), "ifc-bench evaluate")}
+"""Each .npz kind's header keys, which no other kind's header holds all of, and its maker."""
+
+
 def read_header(path, contents, kind, schema_version, command):
     """The JSON object in the .npz entry 'header' of a ``kind`` file of ``schema_version``;
     ``command`` is the ifc-bench step that makes the file."""
@@ -187,6 +193,10 @@ def read_header(path, contents, kind, schema_version, command):
     Array("text", ()).check(path, "header", contents["header"])
     header = parse_json(path, "header", str(contents["header"]))
     expect_object(path, "header", header, ())
+    for other, (keys, maker) in FILE_KINDS.items():
+        if other != kind and all(key in header for key in keys):
+            raise DatasetError(f"{path}: a {other} file ('{maker}' writes it); expected the "
+                               f"{kind} file '{command}' writes")
     if header.get("schema_version") != schema_version:
         raise DatasetError(f"{path}: header.schema_version: schema version "
                            f"{_show(header.get('schema_version'))}, expected {schema_version}; "

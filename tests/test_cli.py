@@ -157,6 +157,11 @@ def test_steps_as_subcommands_match_reproduce(quick_results, tmp_path):
         assert (tmp_path / name).read_bytes() == (quick_results / name).read_bytes(), name
     mismatch = run("fit", "--dataset", str(data), "--out", str(tmp_path / "x.npz"))
     assert mismatch.returncode == 2 and "pass the same options" in mismatch.stderr
+    assert mismatch.stderr.rstrip().endswith("(--quick's sizes: add --quick)"), mismatch.stderr
+    reseeded = run("fit", "--quick", "--seed", "1", "--dataset", str(data), "--out",
+                   str(tmp_path / "x.npz"))
+    assert reseeded.returncode == 2 and "seed 1;" in reseeded.stderr
+    assert "--quick's sizes" not in reseeded.stderr, reseeded.stderr
 
 
 def test_a_failed_reproduce_leaves_the_old_results(quick_results, tmp_path, monkeypatch):

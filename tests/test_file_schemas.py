@@ -254,6 +254,30 @@ def test_bad_results_are_refused(case, valid, tmp_path, capsys):
         _refused(capsys, [command, "--results", str(folder)], path, field, folder)
 
 
+@pytest.mark.parametrize("given, option", [("models.npz", "--dataset"),
+                                             ("samples.npz", "--dataset"),
+                                             ("demos.npz", "--models"),
+                                             ("samples.npz", "--models")])
+def test_a_file_of_another_kind_is_named_as_such(given, option, valid, tmp_path, capsys):
+    # once, a models file given as the dataset was refused for its schema version
+    kinds = {"demos.npz": ("dataset", "ifc-bench record"),
+             "models.npz": ("models", "ifc-bench fit"),
+             "samples.npz": ("samples", "ifc-bench evaluate")}
+    files = {"--dataset": valid / "demos.npz", "--models": valid / "models.npz",
+             option: valid / given}
+    before = {p.name: p.read_bytes() for p in valid.iterdir()}
+    argv = ["evaluate", "--quick", "--dataset", str(files["--dataset"]), "--models",
+            str(files["--models"]), "--out", str(tmp_path / "new")]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    expected = kinds["demos.npz" if option == "--dataset" else "models.npz"]
+    assert err == (f"ifc-bench: error: {option}: {valid / given}: a {kinds[given][0]} file "
+                   f"('{kinds[given][1]}' writes it); expected the {expected[0]} file "
+                   f"'{expected[1]}' writes\n"), err
+    assert {p.name: p.read_bytes() for p in valid.iterdir()} == before
+    assert not (tmp_path / "new").exists()
+
+
 def test_the_files_carry_their_versions(valid):
     results, config = load_results(valid / "results.json")
     samples_header = json.loads(str(_npz(valid / "samples.npz")["header"]))
