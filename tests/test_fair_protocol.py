@@ -89,12 +89,14 @@ def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
     # Measured on 40 data sets mixture_stats(30, 0.0, seed), BLAS on one thread: ended at
     # 1e-12, the fit continued from 1e-8 stopped more than 5° off on 2 (seeds 24 and 34: 52°
     # and 74°), one run at 1e-12 from the flat start on 3 (7, 10 and 25: 78–89°), and the
-    # lower objective of the two on none (at most 2.3°).
-    # Which fits stop depends on rounding, so the test asks that each kind stops on one here.
+    # lower objective of the two on none (at most 2.3°). Which fits stop depends on the
+    # machine's rounding: on another, none of the continued fits and one from the flat start
+    # (seed 21, 85°), and the kept fit at most 2.2° off (seed 19). So the test runs all 40 and
+    # asks that one fit at least stopped off.
     from ifc_bench.eval.blas import one_blas_thread
     config = Config(n_init=1)
-    stuck = {"continued": False, "direct": False}
-    for seed in (7, 24, 34):
+    stuck = {"continued": 0, "direct": 0}
+    for seed in range(40):
         features, dictionary, _, stats = mixture_stats(30, 0.0, seed)
         ridge = stats.relative_ridge(FIT_RIDGES[1])
         with one_blas_thread():
@@ -105,10 +107,10 @@ def test_a_fit_ended_at_a_smaller_ridge_keeps_the_lower_of_its_two_fits():
                     "direct": DictionaryLearner(features, 6, ridge=ridge).fit(stats)}
         assert ended.loss_history_[-1] == min(m.loss_history_[-1] for m in fits.values())
         for name, model in fits.items():
-            stuck[name] |= np.degrees(principal_angles(dictionary, model.components_)).max() > 10
-        assert np.degrees(principal_angles(dictionary, ended.components_)).max() < 1
-        assert ended.loss_ < 1e-12 * stats.yy.sum()
-    assert all(stuck.values()), f"not every kind of fit stopped off here: {stuck}"
+            stuck[name] += np.degrees(principal_angles(dictionary, model.components_)).max() > 10
+        assert np.degrees(principal_angles(dictionary, ended.components_)).max() < 5, seed
+        assert ended.loss_ < 1e-12 * stats.yy.sum(), seed
+    assert sum(stuck.values()) >= 1, f"no fit stopped off here, so none was kept from: {stuck}"
 
 
 def test_released_em_starts_from_the_rough_fit_and_drops_its_prior():
