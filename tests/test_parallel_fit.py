@@ -94,7 +94,7 @@ def test_on_level_takes_each_level_once_a_core_would_idle(monkeypatch, workers):
 
     def tune(train, config, level, split, model, say=None):
         events.append(f"validate {level},{model}")
-        return {"flat": [(level, model)]}
+        return {"flat": [(level, model)]}, None
 
     def in_order(function, arguments, workers, on_message=None):
         for index, args in enumerate(arguments):    # the processes' results, in order
@@ -103,7 +103,7 @@ def test_on_level_takes_each_level_once_a_core_would_idle(monkeypatch, workers):
             yield table
     monkeypatch.setattr(fitting, "_tune_model", tune)
     monkeypatch.setattr(fitting, "map_in_processes", in_order)
-    monkeypatch.setattr(fitting, "_fit_level", lambda train, config, level, table, say:
+    monkeypatch.setattr(fitting, "_fit_level", lambda train, config, level, table, say, starts:
                         events.append(f"fit {level}") or {"level": level, "table": table})
     levels = fit_models(dataset, config, workers=workers,
                         on_level=lambda models: events.append(f"on_level {models['level']}"))

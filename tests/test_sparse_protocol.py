@@ -8,11 +8,13 @@ from conftest import mixture_stats
 
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import fit_models, fitting
-from ifc_bench.eval.paper.sparse_fit import GAUSSIAN_SETTING
+from ifc_bench.eval.paper.sparse_fit import GAUSSIAN_SETTING, SPARSE_FIT_ITER, sparse_fit
 from ifc_bench.eval.paper.tuning import PRIOR_SCALES, SPARSE_SUPPORT, sparse_settings
 from ifc_bench.eval.pipeline import record
-from ifc_bench.ifc import CoefficientPrior, infer_with_prior
-from ifc_bench.ifc.sparse import sparse_nonneg_code
+from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
+from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, RBFFeatures, demo_stats,
+                           first_order_rollout, infer_with_prior, mix)
+from ifc_bench.ifc.sparse import sparse_dictionary_fit, sparse_nonneg_code
 
 
 def test_sparse_inference_finds_the_mixtures_and_the_prior_holds_back_short_demonstrations():
@@ -56,26 +58,30 @@ def small():
 def _oracle_as_sparse_fit(dataset, fail_from=None):
     """A stand-in for ``sparse_fit.sparse_fit`` that returns the demonstrator's atoms (which the
     sparse rows then win with), or None (no cone) from its call ``fail_from`` on."""
-    calls = []
+    calls, starts = [], []
 
-    def sparse(features, stats, dictionary, config):
+    def sparse(features, stats, dictionary, config, start=None):
         calls.append(len(stats))
+        starts.append(start)
         if fail_from is not None and len(calls) >= fail_from:
             return None
         coefficients = sparse_nonneg_code(stats, dataset.dictionary, SPARSE_SUPPORT)[0]
         return dataset.dictionary, CoefficientPrior.fit(stats, dataset.dictionary,
                                                         coefficients)
-    return sparse, calls
+    return sparse, calls, starts
 
 
 def test_a_sparse_fit_that_validates_best_is_fitted_and_the_references_infer_as_it(
         small, monkeypatch):
     config, dataset = small
-    sparse, calls = _oracle_as_sparse_fit(dataset)
+    sparse, calls, starts = _oracle_as_sparse_fit(dataset)
     monkeypatch.setattr(fitting, "sparse_fit", sparse)
     level, = fit_models(dataset, config)
     # one search per noise model on the validation split, one on the whole training set
     assert calls[-1] == len(dataset) and len(calls) == len(config.position_noise) + 1
+    # the split's searches start from nothing else; the final one also from their atoms
+    assert all(start is None for start in starts[:-1])
+    np.testing.assert_array_equal(starts[-1], dataset.dictionary)
     chosen = level["hyperparameters"]
     assert chosen["full"]["max_support"] == SPARSE_SUPPORT
     np.testing.assert_array_equal(level["full"], dataset.dictionary)
@@ -89,7 +95,8 @@ def test_a_sparse_fit_that_validates_best_is_fitted_and_the_references_infer_as_
 def test_when_no_cone_holds_the_final_fit_everyone_infers_with_the_gaussian_prior(
         small, monkeypatch):
     config, dataset = small
-    sparse, calls = _oracle_as_sparse_fit(dataset, fail_from=len(config.position_noise) + 1)
+    sparse, calls, _ = _oracle_as_sparse_fit(dataset,
+                                             fail_from=len(config.position_noise) + 1)
     monkeypatch.setattr(fitting, "sparse_fit", sparse)
     level, = fit_models(dataset, config)
     chosen, table = level["hyperparameters"], level["validation"]
@@ -103,6 +110,42 @@ def test_when_no_cone_holds_the_final_fit_everyone_infers_with_the_gaussian_prio
                               "sparse_failed": 1}
     for method in ("from_coefficients", "oracle"):
         assert "max_support" not in chosen[method]
+
+
+def test_the_final_sparse_fit_keeps_the_lower_objective_of_its_two_starts():
+    # On seed 1's recorded demonstrations (σ = 0.0005) the search from the full learner's
+    # atoms ended 6.7 times above the demonstrator's objective, where the split's validated
+    # atoms led to it (sparse_fit's docstring). Here: the demonstrator's atoms as the start.
+    rng = np.random.default_rng(0)
+    features = RBFFeatures()
+    truth = default_dictionary(features)
+    positions, mask = first_order_rollout(features, mix(truth, sample_mixtures(rng, 100)),
+                                          rng.uniform(0, 1, (100, 2)), 60, dt=0.02)
+    seen = positions + rng.normal(0, 5e-4, positions.shape)
+    stats = demo_stats(None, features, positions=seen, mask=mask, dt=0.02, position_noise=100.0)
+    config = Config()
+    ridge = stats.relative_ridge(config.coef_ridge)
+
+    def objective(atoms):
+        a, loss = sparse_nonneg_code(stats, atoms, SPARSE_SUPPORT, ridge)
+        return loss + ridge * float(np.vdot(a, a))
+    from_start = sparse_dictionary_fit(stats, truth, SPARSE_SUPPORT, ridge=ridge,
+                                       max_iter=SPARSE_FIT_ITER)[0]
+    gaussian = DictionaryLearner(features, 6, ridge=ridge, n_init=1).fit(stats).components_
+    unrelated = np.linalg.qr(rng.standard_normal((features.n_features, 6)))[0]
+    for atoms in (gaussian, unrelated):
+        alone = sparse_fit(features, stats, atoms, config)
+        both = sparse_fit(features, stats, atoms, config, start=truth)
+        if alone is not None and objective(alone[0]) < objective(from_start):
+            np.testing.assert_array_equal(both[0], alone[0])
+        else:       # the start's fit, its prior that of its own coefficients
+            np.testing.assert_array_equal(both[0], from_start)
+            coefficients = sparse_nonneg_code(stats, from_start, SPARSE_SUPPORT, ridge)[0]
+            expected = CoefficientPrior.fit(stats, from_start, coefficients)
+            np.testing.assert_allclose(both[1].mean, expected.mean, rtol=1e-10, atol=1e-12)
+    # measured: from the Gaussian fit's atoms the search ends at 2.2 times the start's
+    # objective; from unrelated atoms no cone holds the coefficients
+    assert objective(sparse_fit(features, stats, gaussian, config)[0]) > objective(from_start)
 
 
 @pytest.mark.slow  # record, fit and evaluate at the --quick sizes

@@ -123,7 +123,10 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     model's table has behavior cloning's rows too (it has no noise model), and says the
     level's first message. With ``config.sparse`` the dictionary methods' rows end with
     their sparse settings', the full learner's from its sparse fit, started from the atoms
-    of its best setting (``sparse_fit``), when a cone holds their coefficients."""
+    of its best setting (``sparse_fit``), when a cone holds their coefficients.
+
+    Returns (the table, the sparse fit's atoms (F, K) or None): the final sparse fit starts
+    from them too (``_fit_level``)."""
     noise = config.noise_levels[level_index]
     r = config.position_noise[model]
     if model == 0 and say is not None:
@@ -158,13 +161,14 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
                                                      em["em_iter"], em["em_roughness"])
             val.try_method("full", fits[tuple(setting.values())], fixed=setting,
                            position_noise=r)
+    sparse = None
     if config.sparse:       # the sparse fit, from the setting that validated best
         best = best_params(val.table["full"])
         setting = {name: best[name] for name in GAUSSIAN_SETTING}
         sparse = sparse_fit(features, part, fits[tuple(setting.values())][0], config)
         if sparse is not None:
             val.try_method("full", sparse, position_noise=r, settings=sparse_settings(setting))
-    return val.table
+    return val.table, None if sparse is None else sparse[0]
 
 
 def _validation(train: DemoDataset, config: Config, features, positions, stats, split, r):
@@ -184,9 +188,12 @@ def _merged(tables):
             for method in tables[0]}
 
 
-def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None):
+def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None,
+               sparse_starts=None):
     """``fit_models``'s dict for noise level ``level_index``, whose validation ``table``
-    (``_merged``) has chosen every method's setting; ``say`` takes its messages."""
+    (``_merged``) has chosen every method's setting; ``say`` takes its messages.
+    ``sparse_starts``: noise model r → the atoms of the sparse fit validated under it, or
+    None; a chosen sparse fit starts from them too (``sparse_fit``)."""
     say = say or (lambda message: None)
     noise = config.noise_levels[level_index]
     messages = _messages(noise, 0)
@@ -217,7 +224,8 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None)
     d_full, full_prior = _refined(stats, fitted_full, chosen["full"]["em_iter"],
                                   chosen["full"]["em_roughness"])
     if chosen["full"].get("max_support"):
-        sparse = sparse_fit(features, stats, d_full, config)
+        sparse = sparse_fit(features, stats, d_full, config,
+                            (sparse_starts or {}).get(chosen["full"]["position_noise"]))
         if sparse is not None:
             d_full, full_prior = sparse
         else:
@@ -267,7 +275,7 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1,
     split = validation_split(train.positions[:, 0], config.validation_fraction, config.seed,
                              min_fit=max(config.n_components, train.dictionary.shape[1]))
     tasks = [(train, config, level, split, model) for level, model in _tasks(config)]
-    levels, tables, waiting = [], [], []
+    levels, tables, starts, waiting = [], [], [], []
     with one_blas_thread():
         if workers <= 1 or len(tasks) < 2:
             validated = (_tune_model(*task, say=say) for task in tasks)
@@ -276,12 +284,14 @@ def fit_models(train: DemoDataset, config: Config, progress=None, workers=1,
                                          on_message=lambda index, message: say(message))
         # closed on any exception here, Ctrl-C included: that stops the processes at once
         with contextlib.closing(validated):
-            for done, table in enumerate(validated, 1):     # in the order of the tasks
+            for done, (table, start) in enumerate(validated, 1):   # in the order of the tasks
                 tables.append(table)
+                starts.append(start)
                 if len(tables) == len(config.position_noise):
-                    levels.append(_fit_level(train, config, len(levels), _merged(tables), say))
+                    levels.append(_fit_level(train, config, len(levels), _merged(tables), say,
+                                             dict(zip(config.position_noise, starts))))
                     waiting.append(levels[-1])
-                    tables = []
+                    tables, starts = [], []
                 if on_level is not None and len(tasks) - done < max(workers, 1):
                     for level in waiting:
                         on_level(level)

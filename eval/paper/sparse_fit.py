@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ifc_bench.ifc import CoefficientPrior
 from ifc_bench.ifc.cone import NoConeError
-from ifc_bench.ifc.sparse import identify_sparse
+from ifc_bench.ifc.sparse import identify_sparse, sparse_dictionary_fit
 
 from ..config import Config
 from .tuning import SPARSE_SUPPORT, best_params
@@ -26,18 +26,36 @@ GAUSSIAN_SETTING = ("roughness", "fit_ridge", "em_iter", "em_roughness")
 """The full learner's setting of its fit, before inference (``tuning.GRIDS``)."""
 
 
-def sparse_fit(features, stats, dictionary, config: Config):
+def sparse_fit(features, stats, dictionary, config: Config, start=None):
     """The sparse fit (``ifc.sparse.identify_sparse``, ``tuning.SPARSE_SUPPORT`` atoms a task
     at most) from the full learner's atoms ``dictionary``, and the prior of its
     coefficients: (D, prior), or None where no cone holds the fit's coefficients (seen once,
-    at σ = 0.002, from a fit without EM; ``ifc.cone.cone_atoms``)."""
+    at σ = 0.002, from a fit without EM; ``ifc.cone.cone_atoms``) and there is no ``start``.
+
+    ``start`` (F, K), the atoms of a sparse fit on part of these demonstrations (the one
+    validated on the split), is a second start (``ifc.sparse.sparse_dictionary_fit``), and
+    the fit with the lower objective is kept. On seed 1's demonstrations (an AVX-512 machine,
+    σ = 0.0005) the search from the full learner's atoms on all 200 ended at 1.54e-3 of
+    ‖Y‖², 72° off the demonstrator's atoms in the policy metric (1.25e-3 to 1.54e-3, 69–81°,
+    over 6 cone seeds), where the split's validated atoms had been within 1.1°; from those,
+    9 steps ended at 2.29e-4, within 0.9° (the demonstrator's atoms: 2.30e-4)."""
+    s = min(SPARSE_SUPPORT, dictionary.shape[1])
+    ridge = stats.relative_ridge(config.coef_ridge)
+    fits = []
     try:
-        sparse, coefficients, _ = identify_sparse(
-            stats, features, dictionary, min(SPARSE_SUPPORT, dictionary.shape[1]),
-            ridge=stats.relative_ridge(config.coef_ridge), max_iter=SPARSE_FIT_ITER,
+        sparse, coefficients, history = identify_sparse(
+            stats, features, dictionary, s, ridge=ridge, max_iter=SPARSE_FIT_ITER,
             random_state=config.seed)
+        fits.append((history[-1], sparse, coefficients))
     except NoConeError:
+        pass
+    if start is not None:
+        sparse, coefficients, history = sparse_dictionary_fit(
+            stats, start, s, ridge=ridge, max_iter=SPARSE_FIT_ITER)
+        fits.append((history[-1], sparse, coefficients))
+    if not fits:
         return None
+    _, sparse, coefficients = min(fits, key=lambda fit: fit[0])     # the first among equals
     return sparse, CoefficientPrior.fit(stats, sparse, coefficients)
 
 
