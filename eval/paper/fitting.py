@@ -11,10 +11,11 @@ With ``Config.sparse`` (``--sparse``) the full learner also tries a sparse model
 (``tuning.SPARSE_SUPPORT``): under each noise model, from the atoms of its best setting, the
 blind search ``ifc.sparse.identify_sparse`` for atoms whose tasks mix at most 3 of them with
 weights ≥ 0, each task then inferred as such a mixture under the prior of the fit's
-coefficients. If a sparse row validates best it is fitted again on all the demonstrations,
-and the 4.1 learner and the oracle then infer sparsely too, each with its own best sparse
-setting; otherwise all three infer with the Gaussian prior. So the references always share
-the full learner's inference.
+coefficients. If a sparse row validates best it is fitted again on all the demonstrations
+(from two starts: the full learner's atoms and the split's sparse ones), and the 4.1
+learner and the oracle then infer sparsely too, each with its own best sparse setting;
+otherwise all three infer with the Gaussian prior. So the references always share the full
+learner's inference.
 """
 
 from __future__ import annotations

@@ -61,8 +61,10 @@ def sparse_fit(features, stats, dictionary, config: Config, start=None):
 
 def gaussian_fallback(rows, chosen):
     """The full learner's setting when its sparse fit, chosen on ``rows`` (its validation
-    rows), finds no cone on all the demonstrations: the same fit under the same noise model,
-    inferred with its best Gaussian row, and ``sparse_failed`` 1 to say so."""
+    rows), gives no fit on all the demonstrations (``sparse_fit`` returned None): the same
+    fit under the same noise model, inferred with its best Gaussian row, and
+    ``sparse_failed`` 1 to say so. A guard: a sparse row is chosen only where the split's
+    search found atoms, and those start the final fit too."""
     same = [row for row in rows if not row["params"].get("max_support")
             and all(row["params"][name] == chosen[name]
                     for name in (*GAUSSIAN_SETTING, "position_noise"))]
