@@ -76,9 +76,10 @@ def gl():
     return message
 
 
-def mixture_stats(n, noise, seed=0, t=60):
+def mixture_stats(n, noise, seed=0, t=60, position_noise=0.0):
     """n first-order demonstrations of the default dictionary's mixtures, t steps each,
-    observed with noise: (features, dictionary, coefficients, DemoStats)."""
+    observed with noise: (features, dictionary, coefficients, DemoStats), the statistics
+    under noise model r = ``position_noise`` (``ifc.demo_stats``)."""
     import numpy as np
 
     from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
@@ -91,4 +92,5 @@ def mixture_stats(n, noise, seed=0, t=60):
                                           rng.uniform(0, 1, (n, 2)), t, dt=0.02)
     seen = positions + rng.normal(0, noise, positions.shape) if noise else positions
     return features, dictionary, coefficients, demo_stats(None, features, positions=seen,
-                                                          mask=mask, dt=0.02)
+                                                          mask=mask, dt=0.02,
+                                                          position_noise=position_noise)

@@ -11,9 +11,7 @@ from ifc_bench.eval.paper import fit_models, fitting
 from ifc_bench.eval.paper.sparse_fit import GAUSSIAN_SETTING, SPARSE_FIT_ITER, sparse_fit
 from ifc_bench.eval.paper.tuning import PRIOR_SCALES, SPARSE_SUPPORT, sparse_settings
 from ifc_bench.eval.pipeline import record
-from ifc_bench.eval.primitives import default_dictionary, sample_mixtures
-from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, RBFFeatures, demo_stats,
-                           first_order_rollout, infer_with_prior, mix)
+from ifc_bench.ifc import CoefficientPrior, DictionaryLearner, infer_with_prior
 from ifc_bench.ifc.sparse import sparse_dictionary_fit, sparse_nonneg_code
 
 
@@ -116,13 +114,7 @@ def test_the_final_sparse_fit_keeps_the_lower_objective_of_its_two_starts():
     # On seed 1's recorded demonstrations (σ = 0.0005) the search from the full learner's
     # atoms ended 6.7 times above the demonstrator's objective, where the split's validated
     # atoms led to it (sparse_fit's docstring). Here: the demonstrator's atoms as the start.
-    rng = np.random.default_rng(0)
-    features = RBFFeatures()
-    truth = default_dictionary(features)
-    positions, mask = first_order_rollout(features, mix(truth, sample_mixtures(rng, 100)),
-                                          rng.uniform(0, 1, (100, 2)), 60, dt=0.02)
-    seen = positions + rng.normal(0, 5e-4, positions.shape)
-    stats = demo_stats(None, features, positions=seen, mask=mask, dt=0.02, position_noise=100.0)
+    features, truth, _, stats = mixture_stats(100, 5e-4, position_noise=100.0)
     config = Config()
     ridge = stats.relative_ridge(config.coef_ridge)
 
@@ -132,7 +124,8 @@ def test_the_final_sparse_fit_keeps_the_lower_objective_of_its_two_starts():
     from_start = sparse_dictionary_fit(stats, truth, SPARSE_SUPPORT, ridge=ridge,
                                        max_iter=SPARSE_FIT_ITER)[0]
     gaussian = DictionaryLearner(features, 6, ridge=ridge, n_init=1).fit(stats).components_
-    unrelated = np.linalg.qr(rng.standard_normal((features.n_features, 6)))[0]
+    draws = np.random.default_rng(0).standard_normal((features.n_features, 6))
+    unrelated = np.linalg.qr(draws)[0]
     for atoms in (gaussian, unrelated):
         alone = sparse_fit(features, stats, atoms, config)
         both = sparse_fit(features, stats, atoms, config, start=truth)
