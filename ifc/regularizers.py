@@ -124,11 +124,10 @@ def _jittered(m):
 
 def _nnls_each(m, b, jittered=False):
     """``nonneg_qp`` by scipy's NNLS on a square root of each M, one problem at a time."""
-    k = m.shape[1]
+    m = m if jittered else _jittered(m)
     out = np.empty_like(b)
     for i in range(m.shape[0]):
-        mi = m[i] if jittered else m[i] + 1e-12 * max(np.trace(m[i]) / k, 1e-300) * np.eye(k)
-        chol = np.linalg.cholesky(mi)                                 # M = L Lᵀ
+        chol = np.linalg.cholesky(m[i])                               # M = L Lᵀ
         # ‖Lᵀ a − L⁻¹ b‖² = aᵀMa − 2bᵀa + const
         out[i] = nnls(chol.T, np.linalg.solve(chol, b[i]))[0]
     return out
