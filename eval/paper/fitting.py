@@ -135,8 +135,10 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     features = train.make_features()
     positions = observed_train(train, noise, level_index, config.seed)
     stats = train_stats(train, noise, level_index, config.seed, response_of(train), positions, r)
-    val = _validation(train, config, features, positions, stats, split, r)
-    fit = split[0]
+    fit, held = split
+    val = Validation(features, train.lam, {r: stats[held]}, positions[held],
+                     train.commands[held], train.mask[held], train.dt,
+                     mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
     part = stats[fit]
     for method in ("flat", "flat_roughness"):
         val.try_method(method, position_noise=r)
@@ -170,15 +172,6 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
         if sparse is not None:
             val.try_method("full", sparse, position_noise=r, settings=sparse_settings(setting))
     return val.table, None if sparse is None else sparse[0]
-
-
-def _validation(train: DemoDataset, config: Config, features, positions, stats, split, r):
-    """The ``Validation`` of the held-out demonstrations ``split[1]`` under noise model r,
-    from their observed ``positions`` and ``stats``."""
-    held = split[1]
-    return Validation(features, train.lam, {r: stats[held]}, positions[held],
-                      train.commands[held], train.mask[held], train.dt,
-                      mix(train.dictionary, train.coefficients[held]), config.coef_ridge)
 
 
 def _merged(tables):
