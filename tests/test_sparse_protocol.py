@@ -8,10 +8,14 @@ from conftest import mixture_stats
 
 from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import fit_models, fitting
-from ifc_bench.eval.paper.sparse_fit import GAUSSIAN_SETTING, SPARSE_FIT_ITER, sparse_fit
-from ifc_bench.eval.paper.tuning import PRIOR_SCALES, SPARSE_SUPPORT, sparse_settings
+from ifc_bench.eval.observation import observed_train, response_of, train_stats
+from ifc_bench.eval.paper.sparse_fit import (GAUSSIAN_SETTING, SPARSE_FIT_ITER, smoothed,
+                                             sparse_fit)
+from ifc_bench.eval.paper.tuning import (PRIOR_SCALES, SPARSE_ROUGHNESS, SPARSE_SUPPORT,
+                                         sparse_settings)
 from ifc_bench.eval.pipeline import record
-from ifc_bench.ifc import CoefficientPrior, DictionaryLearner, infer_with_prior
+from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, infer_with_prior,
+                           principal_angles, state_grid)
 from ifc_bench.ifc.sparse import sparse_dictionary_fit, sparse_nonneg_code
 
 
@@ -82,12 +86,33 @@ def test_a_sparse_fit_that_validates_best_is_fitted_and_the_references_infer_as_
     np.testing.assert_array_equal(starts[-1], dataset.dictionary)
     chosen = level["hyperparameters"]
     assert chosen["full"]["max_support"] == SPARSE_SUPPORT
-    np.testing.assert_array_equal(level["full"], dataset.dictionary)
+    # under noise every roughness weight of the sparse fit is validated, under each model
+    tried = {(row["params"]["position_noise"], row["params"]["sparse_roughness"])
+             for row in level["validation"]["full"] if "max_support" in row["params"]}
+    assert tried == {(r, w) for r in config.position_noise for w in SPARSE_ROUGHNESS}
+    # the final fit is the stand-in's atoms, refitted with the chosen weight
+    stats = train_stats(dataset, 0.001, 0, config.seed, response_of(dataset),
+                        observed_train(dataset, 0.001, 0, config.seed),
+                        chosen["full"]["position_noise"])
+    expected = smoothed(dataset.make_features(), stats, sparse(None, stats, None, config),
+                        chosen["full"]["sparse_roughness"], config)[0]
+    np.testing.assert_array_equal(level["full"], expected)
     for method in ("from_coefficients", "oracle"):
         assert chosen[method]["max_support"] == SPARSE_SUPPORT
         sparse_rows = [row for row in level["validation"][method]
                        if "max_support" in row["params"]]
         assert chosen[method] == min(sparse_rows, key=lambda row: row["score"])["params"]
+
+
+def test_noise_free_the_sparse_fit_tries_no_roughness_prior(small, monkeypatch):
+    config, dataset = small
+    sparse, _, _ = _oracle_as_sparse_fit(dataset)
+    monkeypatch.setattr(fitting, "sparse_fit", sparse)
+    level, = fit_models(dataset, dataclasses.replace(config, noise_levels=(0.0,)))
+    weights = [row["params"]["sparse_roughness"] for row in level["validation"]["full"]
+               if "max_support" in row["params"]]
+    assert weights and set(weights) == {0.0}
+    np.testing.assert_array_equal(level["full"], dataset.dictionary)
 
 
 def test_when_no_cone_holds_the_final_fit_everyone_infers_with_the_gaussian_prior(
@@ -139,6 +164,30 @@ def test_the_final_sparse_fit_keeps_the_lower_objective_of_its_two_starts():
     # measured: from the Gaussian fit's atoms the search ends at 2.2 times the start's
     # objective; from unrelated atoms no cone holds the coefficients
     assert objective(sparse_fit(features, stats, gaussian, config)[0]) > objective(from_start)
+
+
+def test_the_roughness_prior_brings_the_sparse_atoms_nearer_the_demonstrators_under_noise():
+    # σ = 0.002, 100 demonstrations, the sparse fit from the demonstrator's own atoms: the
+    # largest principal angle in the policy metric, measured on 6 data sets, went from
+    # 14–38° without the prior to 11–29° with weight 1e-5 (3.2–8.9° nearer on each)
+    config = Config()
+    for seed in range(6):
+        features, truth, _, stats = mixture_stats(100, 0.002, seed=seed, position_noise=100.0)
+        ridge = stats.relative_ridge(config.coef_ridge)
+        atoms, coefficients, _ = sparse_dictionary_fit(stats, truth, SPARSE_SUPPORT,
+                                                       ridge=ridge, max_iter=SPARSE_FIT_ITER)
+        fit = (atoms, CoefficientPrior.fit(stats, atoms, coefficients))
+        assert smoothed(features, stats, fit, 0.0, config) is fit
+        rough, prior = smoothed(features, stats, fit, 1e-5, config)
+        jacobian = features.jacobian(state_grid(features, 41))          # (G, F, S)
+        values, vectors = np.linalg.eigh(np.einsum("gfs,ghs->fh", jacobian, jacobian))
+        half = vectors * np.sqrt(np.maximum(values, 0.0)) @ vectors.T   # M^½, up to scale
+        off = [np.degrees(principal_angles(half @ truth, half @ d)).max() for d in (atoms, rough)]
+        assert off[1] < off[0] - 1.0, (seed, off)
+        # the prior is that of the refitted coefficients, which a fresh code reproduces
+        refitted = sparse_nonneg_code(stats.with_roughness(features, stats.relative_ridge(1e-5)),
+                                      rough, SPARSE_SUPPORT, ridge)[0]
+        np.testing.assert_allclose(prior.mean, refitted.mean(axis=0), rtol=1e-8, atol=1e-12)
 
 
 @pytest.mark.slow  # record, fit and evaluate at the --quick sizes

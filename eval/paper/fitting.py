@@ -11,11 +11,12 @@ With ``Config.sparse`` (``--sparse``) the full learner also tries a sparse model
 (``tuning.SPARSE_SUPPORT``): under each noise model, from the atoms of its best setting, the
 blind search ``ifc.sparse.identify_sparse`` for atoms whose tasks mix at most 3 of them with
 weights ≥ 0, each task then inferred as such a mixture under the prior of the fit's
-coefficients. If a sparse row validates best it is fitted again on all the demonstrations
-(from two starts: the full learner's atoms and the split's sparse ones), and the 4.1
-learner and the oracle then infer sparsely too, each with its own best sparse setting;
-otherwise all three infer with the Gaussian prior. So the references always share the full
-learner's inference.
+coefficients; under noise the atoms it found are also refitted with each roughness weight
+of ``tuning.SPARSE_ROUGHNESS``. If a sparse row validates best it is fitted again on all
+the demonstrations (from two starts: the full learner's atoms and the split's sparse ones;
+then with the chosen roughness weight), and the 4.1 learner and the oracle then infer
+sparsely too, each with its own best sparse setting; otherwise all three infer with the
+Gaussian prior. So the references always share the full learner's inference.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ from ..config import Config
 from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
-from .sparse_fit import GAUSSIAN_SETTING, gaussian_fallback, same_inference, sparse_fit
-from .tuning import GRIDS, Validation, best_params, refinements, sparse_settings, validation_split
+from .sparse_fit import GAUSSIAN_SETTING, gaussian_fallback, same_inference, smoothed, sparse_fit
+from .tuning import (GRIDS, SPARSE_ROUGHNESS, Validation, best_params, refinements,
+                     sparse_settings, validation_split)
 
 __all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
 
@@ -124,10 +126,11 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     model's table has behavior cloning's rows too (it has no noise model), and says the
     level's first message. With ``config.sparse`` the dictionary methods' rows end with
     their sparse settings', the full learner's from its sparse fit, started from the atoms
-    of its best setting (``sparse_fit``), when a cone holds their coefficients.
+    of its best setting (``sparse_fit``), when a cone holds their coefficients, under noise
+    with each roughness weight of ``SPARSE_ROUGHNESS`` (``smoothed``).
 
-    Returns (the table, the sparse fit's atoms (F, K) or None): the final sparse fit starts
-    from them too (``_fit_level``)."""
+    Returns (the table, the sparse fit's atoms (F, K), before any roughness, or None): the
+    final sparse fit starts from them too (``_fit_level``)."""
     noise = config.noise_levels[level_index]
     r = config.position_noise[model]
     if model == 0 and say is not None:
@@ -169,8 +172,11 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
         best = best_params(val.table["full"])
         setting = {name: best[name] for name in GAUSSIAN_SETTING}
         sparse = sparse_fit(features, part, fits[tuple(setting.values())][0], config)
-        if sparse is not None:
-            val.try_method("full", sparse, position_noise=r, settings=sparse_settings(setting))
+        # noise-free the sparse model is exact: its minimum is the demonstrator's atoms
+        for roughness in (SPARSE_ROUGHNESS if noise else (0.0,)) if sparse is not None else ():
+            val.try_method("full", smoothed(features, part, sparse, roughness, config),
+                           position_noise=r,
+                           settings=sparse_settings({**setting, "sparse_roughness": roughness}))
     return val.table, None if sparse is None else sparse[0]
 
 
@@ -221,7 +227,8 @@ def _fit_level(train: DemoDataset, config: Config, level_index, table, say=None,
         sparse = sparse_fit(features, stats, d_full, config,
                             (sparse_starts or {}).get(chosen["full"]["position_noise"]))
         if sparse is not None:
-            d_full, full_prior = sparse
+            d_full, full_prior = smoothed(features, stats, sparse,
+                                          chosen["full"]["sparse_roughness"], config)
         else:
             chosen["full"] = gaussian_fallback(table["full"], chosen["full"])
     # the 4.1 learner and the oracle infer as the full learner does, sparse or not

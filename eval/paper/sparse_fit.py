@@ -13,7 +13,7 @@ from ifc_bench.ifc.sparse import identify_sparse, sparse_dictionary_fit
 from ..config import Config
 from .tuning import SPARSE_SUPPORT, best_params
 
-__all__ = ["SPARSE_FIT_ITER", "GAUSSIAN_SETTING", "sparse_fit", "gaussian_fallback",
+__all__ = ["SPARSE_FIT_ITER", "GAUSSIAN_SETTING", "sparse_fit", "smoothed", "gaussian_fallback",
            "same_inference"]
 
 SPARSE_FIT_ITER = 100
@@ -56,6 +56,24 @@ def sparse_fit(features, stats, dictionary, config: Config, start=None):
     if not fits:
         return None
     _, sparse, coefficients = min(fits, key=lambda fit: fit[0])     # the first among equals
+    return sparse, CoefficientPrior.fit(stats, sparse, coefficients)
+
+
+def smoothed(features, stats, fit, roughness, config: Config):
+    """The sparse fit ``fit`` ((D, prior), ``sparse_fit``) fitted again from its atoms with
+    the thin-plate roughness prior of relative weight ``roughness``
+    (``tuning.SPARSE_ROUGHNESS``) on every task's β = D a_i: (D, prior), the prior that of
+    the new coefficients. ``fit`` itself where ``roughness`` is 0.
+
+    The search for the atoms runs without the prior, whose objectives ``sparse_fit``
+    compares; under noise the prior then lowers the variance of the atoms it found."""
+    if not roughness:
+        return fit
+    s = min(SPARSE_SUPPORT, fit[0].shape[1])
+    penalized = stats.with_roughness(features, stats.relative_ridge(roughness))
+    sparse, coefficients, _ = sparse_dictionary_fit(
+        penalized, fit[0], s, ridge=stats.relative_ridge(config.coef_ridge),
+        max_iter=SPARSE_FIT_ITER)
     return sparse, CoefficientPrior.fit(stats, sparse, coefficients)
 
 
