@@ -13,8 +13,9 @@ from ifc_bench.eval.config import Config
 from ifc_bench.eval.paper import METHODS, fit_models
 from ifc_bench.eval.paper.methods import COST_METHODS
 from ifc_bench.eval.paper.fitting import FINAL_STARTS, _full, _polished, _refined
-from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, Validation, best_params,
-                                         candidates, refinements, validation_split)
+from ifc_bench.eval.paper.tuning import (EM_ITER, FIT_RIDGES, GRIDS, WEAK_ROUGHNESS, Validation,
+                                         best_params, candidates, refinements,
+                                         roughness_weights, validation_split)
 from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, infer_coefficients,
                            infer_with_prior, mix, policy_metric, principal_angles, state_grid)
 from ifc_bench.ifc.em import em_dictionary
@@ -47,9 +48,21 @@ def test_every_method_has_a_grid_and_full_searches_the_product():
                                                   "prior_scale", "roughness")}
 
 
+def test_the_weak_roughness_weights_are_tried_under_noise_only():
+    from ifc_bench.eval.pipeline import record
+    config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,
+                                 n_init=1, noise_levels=(0.0, 0.001), position_noise=(0.0,))
+    clean, noisy = fit_models(record(config), config)
+    grid = GRIDS["full"]["roughness"]
+    assert {row["params"]["roughness"] for row in clean["validation"]["full"]} == set(grid)
+    assert {row["params"]["roughness"] for row in noisy["validation"]["full"]} == {
+        *grid, *WEAK_ROUGHNESS}
+    assert max(WEAK_ROUGHNESS) < min(w for w in grid if w)
+
+
 def test_the_settings_tried_after_a_fit_repeat_none_and_release_only_a_prior_there_is():
     first, smaller = FIT_RIDGES
-    for roughness in GRIDS["full"]["roughness"]:
+    for roughness in roughness_weights(0.001):
         settings = refinements(roughness)
         keys = [tuple(sorted(s.items())) for s in settings]
         assert len(set(keys)) == len(keys)
@@ -165,7 +178,7 @@ def test_fit_models_chooses_each_setting_on_validation_alone(monkeypatch):
     dataset = record(config)
     level, = fit_models(dataset, config)
     tried = {m: len(candidates(m)) for m in METHODS} | {"full": len(GRIDS["full"]["prior_scale"])
-             * sum(len(refinements(r)) for r in GRIDS["full"]["roughness"])}
+             * sum(len(refinements(r)) for r in roughness_weights(0.001))}
     # each cost method tries its grid under every noise model; behavior cloning has none
     models = {m: len(config.position_noise) for m in COST_METHODS} | {"behavior_cloning": 1}
     assert len(config.position_noise) == 3

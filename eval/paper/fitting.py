@@ -34,7 +34,7 @@ from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
 from .sparse_fit import GAUSSIAN_SETTING, gaussian_fallback, same_inference, smoothed, sparse_fit
 from .tuning import (GRIDS, SPARSE_ROUGHNESS, Validation, best_params, refinements,
-                     sparse_settings, validation_split)
+                     roughness_weights, sparse_settings, validation_split)
 
 __all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
 
@@ -155,7 +155,7 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
         if config.sparse:
             val.try_method(method, model_of, position_noise=r, settings=sparse_settings())
     fits = {}
-    for roughness in GRIDS["full"]["roughness"]:
+    for roughness in roughness_weights(noise):
         fitted = _full(features, part, config, train.lam, roughness,
                        1 if roughness else FINAL_STARTS)
         settings = refinements(roughness)
@@ -165,8 +165,10 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
             setting = {"roughness": roughness, **em}
             fits[tuple(setting.values())] = _refined(part, ends[em["fit_ridge"]],
                                                      em["em_iter"], em["em_roughness"])
-            val.try_method("full", fits[tuple(setting.values())], fixed=setting,
-                           position_noise=r)
+            # every prior weight after this fit (a weak roughness weight is off GRIDS)
+            val.try_method("full", fits[tuple(setting.values())], position_noise=r,
+                           settings=[{**setting, "prior_scale": scale}
+                                     for scale in GRIDS["full"]["prior_scale"]])
     sparse = None
     if config.sparse:       # the sparse fit, from the setting that validated best
         best = best_params(val.table["full"])

@@ -20,8 +20,8 @@ from .methods import cost_betas, fit_cloner
 from .protocol import FIELD_GRID
 
 __all__ = ["PRIOR_SCALES", "EM_ITER", "FIT_RIDGES", "SPARSE_SUPPORT", "SPARSE_ROUGHNESS", "GRIDS",
-           "validation_split", "candidates", "refinements", "sparse_settings", "best_params",
-           "Validation"]
+           "WEAK_ROUGHNESS", "validation_split", "candidates", "roughness_weights",
+           "refinements", "sparse_settings", "best_params", "Validation"]
 
 PRIOR_SCALES = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0)
 """The empirical-Bayes prior's weight s (``ifc.prior``); 0 is eq. 6 with the A-step ridge."""
@@ -71,6 +71,17 @@ GRIDS = {
 }
 """Each method's candidate values, per hyperparameter (their product is searched)."""
 
+WEAK_ROUGHNESS = (1e-5, 1e-4)
+"""Roughness weights of the full learner's fit below ``GRIDS``' (relative, as those), also
+tried under noise (``roughness_weights``). Over the 10 sweep seeds (docs/results.md, *Weak
+roughness priors under noise*) validation chose one on 9 of 10 seeds at σ = 0.0005 and on
+all 10 at σ = 0.002, and the full learner's mean error fell from 0.121 to 0.105 and from
+0.198 to 0.174 (the oracle's 0.091 and 0.147). Noise-free the model is exact and has no
+variance for a prior to lower: tried there, such a weight won on 2 of 10 seeds and raised
+their test errors (seed 1: 0.021 to 0.032, seed 3: 0.001 to 0.004). The values were picked on seeds 0 and 4 of
+``reproduce``, then checked on the sweep's 10; ``SPARSE_ROUGHNESS`` is the same finding for
+the sparse fit."""
+
 
 def validation_split(starts, fraction, seed, min_fit=1):
     """Indices (fit, validation) of the training demonstrations; stream ``VALIDATION``.
@@ -89,6 +100,13 @@ def validation_split(starts, fraction, seed, min_fit=1):
     by_content = np.lexsort(starts.T[::-1])
     order = by_content[streams.generator(seed, streams.VALIDATION).permutation(n)]
     return np.sort(order[n_val:]), np.sort(order[:n_val])
+
+
+def roughness_weights(noise):
+    """The full learner's roughness weights at noise level ``noise`` (σ), increasing:
+    ``GRIDS``', with ``WEAK_ROUGHNESS`` under noise."""
+    grid = GRIDS["full"]["roughness"]
+    return tuple(sorted({*grid, *WEAK_ROUGHNESS})) if noise else grid
 
 
 def refinements(roughness):
