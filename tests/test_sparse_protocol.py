@@ -15,7 +15,7 @@ from ifc_bench.eval.paper.tuning import (PRIOR_SCALES, SPARSE_ROUGHNESS, SPARSE_
                                          sparse_settings)
 from ifc_bench.eval.pipeline import record
 from ifc_bench.ifc import (CoefficientPrior, DictionaryLearner, infer_with_prior,
-                           principal_angles, state_grid)
+                           policy_metric, principal_angles, state_grid)
 from ifc_bench.ifc.sparse import sparse_dictionary_fit, sparse_nonneg_code
 
 
@@ -169,7 +169,7 @@ def test_the_final_sparse_fit_keeps_the_lower_objective_of_its_two_starts():
 def test_the_roughness_prior_brings_the_sparse_atoms_nearer_the_demonstrators_under_noise():
     # σ = 0.002, 100 demonstrations, the sparse fit from the demonstrator's own atoms: the
     # largest principal angle in the policy metric, measured on 6 data sets, went from
-    # 14–38° without the prior to 11–29° with weight 1e-5 (3.2–8.9° nearer on each)
+    # 14–38° without the prior to 11–29° with weight 1e-5 (3.2–9.0° nearer on each)
     config = Config()
     for seed in range(6):
         features, truth, _, stats = mixture_stats(100, 0.002, seed=seed, position_noise=100.0)
@@ -179,10 +179,8 @@ def test_the_roughness_prior_brings_the_sparse_atoms_nearer_the_demonstrators_un
         fit = (atoms, CoefficientPrior.fit(stats, atoms, coefficients))
         assert smoothed(features, stats, fit, 0.0, config) is fit
         rough, prior = smoothed(features, stats, fit, 1e-5, config)
-        jacobian = features.jacobian(state_grid(features, 41))          # (G, F, S)
-        values, vectors = np.linalg.eigh(np.einsum("gfs,ghs->fh", jacobian, jacobian))
-        half = vectors * np.sqrt(np.maximum(values, 0.0)) @ vectors.T   # M^½, up to scale
-        off = [np.degrees(principal_angles(half @ truth, half @ d)).max() for d in (atoms, rough)]
+        metric = policy_metric(features, state_grid(features, 41))
+        off = [np.degrees(principal_angles(truth, d, metric)).max() for d in (atoms, rough)]
         assert off[1] < off[0] - 1.0, (seed, off)
         # the prior is that of the refitted coefficients, which a fresh code reproduces
         refitted = sparse_nonneg_code(stats.with_roughness(features, stats.relative_ridge(1e-5)),

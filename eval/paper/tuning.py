@@ -76,11 +76,11 @@ WEAK_ROUGHNESS = (1e-5, 1e-4)
 tried under noise (``roughness_weights``). Over the 10 sweep seeds (docs/results.md, *Weak
 roughness priors under noise*) validation chose one on 9 of 10 seeds at σ = 0.0005 and on
 all 10 at σ = 0.002, and the full learner's mean error fell from 0.121 to 0.105 and from
-0.198 to 0.174 (the oracle's 0.091 and 0.147). Noise-free the model is exact and has no
+0.198 to 0.173 (the oracle's 0.091 and 0.146). Noise-free the model is exact and has no
 variance for a prior to lower: tried there, such a weight won on 2 of 10 seeds and raised
-their test errors (seed 1: 0.021 to 0.032, seed 3: 0.001 to 0.004). The values were picked on seeds 0 and 4 of
-``reproduce``, then checked on the sweep's 10; ``SPARSE_ROUGHNESS`` is the same finding for
-the sparse fit."""
+their test errors (seed 1: 0.021 to 0.032, seed 3: 0.001 to 0.004). The values were picked
+on the test tasks of seeds 0 and 4, then checked on the sweep's 10 seeds;
+``SPARSE_ROUGHNESS`` is the same finding for the sparse fit."""
 
 
 def validation_split(starts, fraction, seed, min_fit=1):
