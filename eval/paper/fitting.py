@@ -46,10 +46,13 @@ minima, which it ranks as the validation error does, so validation scores such a
 final fit will be run. With the prior the starts end in the same minimum, or nearly: their
 validation scores at 4 and 16 starts agreed within 5e-3 in 11 of 12 groups of settings
 measured (docs/results.md, *Validation fits without the roughness prior run the final
-fit's starts*). That was measured at the weights of ``GRIDS``; the weaker ones tried under
-noise (``tuning.WEAK_ROUGHNESS``) run ``n_init`` starts too, not measured against 16. A
-fit's first ``n_init`` starts are those of a fit of ``n_init``, so its best start, before
-the escapes, is never higher than that fit's."""
+fit's starts*). That was measured at the weights of ``GRIDS``. At the weaker ones tried
+under noise (``tuning.WEAK_ROUGHNESS``) the starts matter as without the prior (seed 0:
+scores up to 0.05 apart at 4 and 16 starts), but their validation fits run ``n_init``
+starts: run at 16, they changed the choice on 3 of the 20 noisy sweep cells and no mean
+(docs/results.md, *Weak roughness priors under noise*). A fit's first ``n_init`` starts
+are those of a fit of ``n_init``, so its best start, before the escapes, is never higher
+than that fit's."""
 
 
 def fit_messages(config: Config) -> int:
