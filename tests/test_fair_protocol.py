@@ -48,6 +48,19 @@ def test_every_method_has_a_grid_and_full_searches_the_product():
                                                   "prior_scale", "roughness")}
 
 
+def test_fixed_values_hold_in_grid_order_on_the_grid_or_off_it():
+    fixed = {"roughness": 1e-3, "fit_ridge": FIT_RIDGES[0], "em_iter": EM_ITER, "em_roughness": 0}
+    on_grid = [c for c in candidates("full") if all(c[n] == v for n, v in fixed.items())]
+    assert candidates("full", fixed) == on_grid
+    assert len(on_grid) == len(GRIDS["full"]["prior_scale"])
+    off = candidates("full", {**fixed, "roughness": WEAK_ROUGHNESS[0]})
+    assert off == [{**c, "roughness": WEAK_ROUGHNESS[0]} for c in on_grid]
+    assert [list(c) for c in off] == [list(GRIDS["full"])] * len(off)
+    with pytest.raises(ValueError,
+                       match=r"fixed: expected names of full's grid .*, got \['ridge'\]"):
+        candidates("full", {"ridge": 1e-8})
+
+
 def test_the_weak_roughness_weights_are_tried_under_noise_only():
     from ifc_bench.eval.pipeline import record
     config = dataclasses.replace(Config(), n_train=24, n_test=4, n_steps=40, n_new_starts=1,

@@ -114,9 +114,7 @@ class Validation:
     def try_cost(self, method, model=None, fixed=None):
         """Score every setting of a cost method's grid (``fixed`` values held)."""
         rows = self.table.setdefault(method, [])
-        for params in candidates(method):
-            if any(params[name] != value for name, value in (fixed or {}).items()):
-                continue
+        for params in candidates(method, fixed):
             grid_params = {n: v for n, v in params.items() if n == "prior_scale"} \
                 if method == "full" else params
             score = self._errors(lambda stats: cost_betas(

@@ -12,7 +12,7 @@ With ``Config.sparse`` (``--sparse``) the full learner also tries a sparse model
 blind search ``ifc.sparse.identify_sparse`` for atoms whose tasks mix at most 3 of them with
 weights ≥ 0, each task then inferred as such a mixture under the prior of the fit's
 coefficients; under noise the atoms it found are also refitted with each roughness weight
-of ``tuning.SPARSE_ROUGHNESS``. If a sparse row validates best it is fitted again on all
+of ``tuning.roughness_weights``. If a sparse row validates best it is fitted again on all
 the demonstrations (from two starts: the full learner's atoms and the split's sparse ones;
 then with the chosen roughness weight), and the 4.1 learner and the oracle then infer
 sparsely too, each with its own best sparse setting; otherwise all three infer with the
@@ -33,8 +33,8 @@ from ..dataset import DemoDataset
 from ..observation import observed_train, response_of, train_stats
 from ..processes import map_in_processes
 from .sparse_fit import GAUSSIAN_SETTING, gaussian_fallback, same_inference, smoothed, sparse_fit
-from .tuning import (GRIDS, SPARSE_ROUGHNESS, Validation, best_params, refinements,
-                     roughness_weights, sparse_settings, validation_split)
+from .tuning import (Validation, best_params, refinements, roughness_weights, sparse_settings,
+                     validation_split)
 
 __all__ = ["FINAL_STARTS", "fit_messages", "fit_models", "fit_tasks"]
 
@@ -132,7 +132,7 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
     level's first message. With ``config.sparse`` the dictionary methods' rows end with
     their sparse settings', the full learner's from its sparse fit, started from the atoms
     of its best setting (``sparse_fit``), when a cone holds their coefficients, under noise
-    with each roughness weight of ``SPARSE_ROUGHNESS`` (``smoothed``).
+    with each roughness weight of ``roughness_weights`` (``smoothed``).
 
     Returns (the table, the sparse fit's atoms (F, K), before any roughness, or None): the
     final sparse fit starts from them too (``_fit_level``)."""
@@ -170,17 +170,14 @@ def _tune_model(train: DemoDataset, config: Config, level_index, split, model, s
             setting = {"roughness": roughness, **em}
             fits[tuple(setting.values())] = _refined(part, ends[em["fit_ridge"]],
                                                      em["em_iter"], em["em_roughness"])
-            # every prior weight after this fit (a weak roughness weight is off GRIDS)
-            val.try_method("full", fits[tuple(setting.values())], position_noise=r,
-                           settings=[{**setting, "prior_scale": scale}
-                                     for scale in GRIDS["full"]["prior_scale"]])
+            val.try_method("full", fits[tuple(setting.values())], fixed=setting,
+                           position_noise=r)
     sparse = None
     if config.sparse:       # the sparse fit, from the setting that validated best
         best = best_params(val.table["full"])
         setting = {name: best[name] for name in GAUSSIAN_SETTING}
         sparse = sparse_fit(features, part, fits[tuple(setting.values())][0], config)
-        # noise-free the sparse model is exact: its minimum is the demonstrator's atoms
-        for roughness in (SPARSE_ROUGHNESS if noise else (0.0,)) if sparse is not None else ():
+        for roughness in roughness_weights(noise, sparse=True) if sparse is not None else ():
             val.try_method("full", smoothed(features, part, sparse, roughness, config),
                            position_noise=r,
                            settings=sparse_settings({**setting, "sparse_roughness": roughness}))

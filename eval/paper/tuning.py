@@ -102,9 +102,12 @@ def validation_split(starts, fraction, seed, min_fit=1):
     return np.sort(order[n_val:]), np.sort(order[:n_val])
 
 
-def roughness_weights(noise):
-    """The full learner's roughness weights at noise level ``noise`` (σ), increasing:
-    ``GRIDS``', with ``WEAK_ROUGHNESS`` under noise."""
+def roughness_weights(noise, sparse=False):
+    """The full learner's roughness weights at noise level ``noise`` (σ), increasing: for
+    its fit ``GRIDS``', with ``WEAK_ROUGHNESS`` under noise; for its sparse fit
+    (``sparse``) ``SPARSE_ROUGHNESS`` under noise, 0 alone noise-free."""
+    if sparse:
+        return SPARSE_ROUGHNESS if noise else (0.0,)
     grid = GRIDS["full"]["roughness"]
     return tuple(sorted({*grid, *WEAK_ROUGHNESS})) if noise else grid
 
@@ -158,9 +161,15 @@ def best_params(rows):
     return rows[int(np.argmin(np.where(np.isfinite(scores), scores, np.inf)))]["params"]
 
 
-def candidates(method):
-    """Every setting of ``method``'s grid, as dicts, in grid order."""
-    grid = GRIDS[method]
+def candidates(method, fixed=None):
+    """Every setting of ``method``'s grid, as dicts, in grid order; the names of ``fixed``
+    (name → value) hold its values, which need not be on the grid (``WEAK_ROUGHNESS``)."""
+    fixed = fixed or {}
+    unknown = set(fixed) - set(GRIDS[method])
+    if unknown:
+        raise ValueError(f"fixed: expected names of {method}'s grid {sorted(GRIDS[method])}, "
+                         f"got {sorted(unknown)}")
+    grid = {**GRIDS[method], **{name: (value,) for name, value in fixed.items()}}
     return [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
 
 
@@ -190,18 +199,15 @@ class Validation:
                                                self.jacobian)).mean())
 
     def try_method(self, method, model=None, fixed=None, position_noise=0.0, settings=None):
-        """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness),
-        or the dicts ``settings`` instead of its grid.
+        """Score every setting of ``method`` (``fixed`` values held, e.g. the fit's roughness;
+        ``candidates``), or the dicts ``settings`` instead of its grid.
 
         A cost method infers from the statistics of noise model ``position_noise`` (``model``
         fitted under the same), and its settings record it; behavior cloning regresses the
         commands and has none.
         """
-        fixed = fixed or {}
         rows = self.table.setdefault(method, [])
-        for params in candidates(method) if settings is None else settings:
-            if any(params[name] != value for name, value in fixed.items()):
-                continue
+        for params in candidates(method, fixed) if settings is None else settings:
             if method == "behavior_cloning":
                 cloner = fit_cloner(self.features, self.positions, self.commands, self.mask,
                                     self.dt, params)
