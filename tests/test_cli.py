@@ -203,6 +203,11 @@ def test_beyond_the_paper_quick(quick_results, tmp_path):
                            "incremental", "regressions", "seeds"}
     seeds = beyond["seeds"]
     assert len(seeds["seeds"]) == len(seeds["per_seed"]) == 2
+    counted = [t for level in seeds["levels"] for t in level["targets"].values()]
+    assert counted, "no level of the quick run has issue 10's targets"
+    for t in counted:
+        assert t["n_met"] == sum(u is not None and u <= t["bound"] for u in t["upper_per_seed"])
+        assert t["met_on_every_seed"] == (t["n_met"] == len(seeds["seeds"]))
     for level, first in zip(seeds["levels"], seeds["per_seed"][0]):
         full = level["field_error"]["full"]
         assert full["ci95"][0] <= full["mean"] <= full["ci95"][1]

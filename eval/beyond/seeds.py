@@ -4,8 +4,8 @@ Each seed records its own training set and evaluation tasks on the MuJoCo body, 
 reproduction's configuration and dictionary, tunes every method on its validation split and
 runs the whole protocol; the reproduction's own seed is read from its results. Per seed, the
 paired ratios of 4.2 come with their bootstrap 95% interval; across seeds, each mean comes
-with its 95% t-interval. ``TARGETS`` are issue 10's: each must hold on every seed, as the
-upper end of the paired interval.
+with its 95% t-interval. The targets are issue 10's (``paper.targets.TARGETS``): each must
+hold on every seed, as the upper end of the paired interval.
 """
 
 from __future__ import annotations
@@ -15,28 +15,15 @@ import dataclasses
 from ..body import Body
 from ..dictionary_file import from_dataset
 from ..paper import METHODS, STAND_STILL, Evaluation
+from ..paper.targets import targets
 from ..pipeline import fit, record
 from ..plotting import METHOD_LABELS, panel_row, save_figure
 from ..stats import t_interval
 
-__all__ = ["FIGURE", "TITLE", "N_SEEDS", "TARGETS", "run_seeds", "run", "plot_seeds",
-           "summary"]
+__all__ = ["FIGURE", "TITLE", "N_SEEDS", "run_seeds", "run", "plot_seeds", "summary"]
 
 FIGURE, TITLE = "fig11_seeds.png", "The 4.2 comparison over seeds"
 N_SEEDS, QUICK_SEEDS = 5, 2
-
-TARGETS = {
-    0.0: {"full/oracle": ("policy_field", 1.25)},
-    0.0005: {"full/flat_roughness": ("policy_field", 0.40),
-             "full/behavior_cloning": ("policy_field", 0.30),
-             "full/oracle": ("policy_field", 1.25),
-             f"full/{STAND_STILL}": ("new_start_rel_l2", 0.30)},
-    0.002: {"full/flat_roughness": ("policy_field", 0.65),
-            "full/behavior_cloning": ("policy_field", 0.50),
-            "full/oracle": ("policy_field", 1.25),
-            f"full/{STAND_STILL}": ("new_start_rel_l2", 0.40)},
-}
-"""Noise level → paired ratio → (metric, the bound its interval's upper end must stay under)."""
 
 
 def _band(values):
@@ -57,18 +44,6 @@ def _per_seed(levels):
                                          for m in (*METHODS, STAND_STILL)},
                     "ratios": exp42["ratios"],
                     "hyperparameters": exp42["hyperparameters"]})
-    return out
-
-
-def _targets(noise, runs):
-    """Each target of this level: per-seed upper ends, and whether every seed meets it."""
-    out = {}
-    for pair, (metric, bound) in TARGETS.get(noise, {}).items():
-        uppers = [r["ratios"][pair][metric]["ci95"][1] for r in runs]
-        ratios = [r["ratios"][pair][metric]["ratio"] for r in runs]
-        out[pair] = {"metric": metric, "bound": bound, "ratio_per_seed": ratios,
-                     "upper_per_seed": uppers,
-                     "met_on_every_seed": all(u is not None and u <= bound for u in uppers)}
     return out
 
 
@@ -97,7 +72,7 @@ def run_seeds(base, seeds, known, record_like, body_factory, progress=None):
                             for m in (*METHODS, STAND_STILL)},
             "new_start_rel_l2": {m: _band([r["new_start_rel_l2"][m] for r in runs])
                                  for m in (*METHODS, STAND_STILL)},
-            "targets": _targets(noise, runs)})
+            "targets": targets(noise, [r["ratios"] for r in runs])})
     return out
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..files import finite_json
 from ..paper import METHODS, STAND_STILL
+from ..paper.targets import targets
 from ..stats import t_interval
 from .grid import AXES, Grid
 
@@ -26,7 +27,8 @@ def _band(values):
 
 def aggregate(grid: Grid, records: dict, failed=()) -> dict:
     """sweep.json: per group of cells equal but for the seed, each metric's mean over the
-    seeds whose cell completed, its interval and the per-seed values (in ``seeds`` order).
+    seeds whose cell completed, its interval and the per-seed values (in ``seeds`` order),
+    and at issue 10's noise levels its targets, seed by seed (``paper.targets``).
 
     ``records``: key → cell record (``cell.CELL_SCHEMA``); ``failed``: the failed keys.
     """
@@ -43,6 +45,7 @@ def aggregate(grid: Grid, records: dict, failed=()) -> dict:
         for metric in METRICS:
             entry[metric] = {m: _band([r[metric][m] for r in results])
                              for m in (*METHODS, STAND_STILL)}
+        entry["targets"] = targets(entry["noise"], [r["ratios"] for r in results])
         out_groups.append(entry)
     ratios = grid.cells[0].as_dict()["position_noise"] if grid.cells else [0.0]
     return finite_json({"schema": SWEEP_SCHEMA, "preset": grid.preset, "base": grid.base,

@@ -77,9 +77,36 @@ def _noise_models(sweep):
             + ", ".join(f"{r:g}" for r in ratios) + " (`ifc.demo_stats`).")
 
 
+def _span(values):
+    finite = [v for v in values if v is not None]
+    if not finite:
+        return "n/a"
+    text = f"{min(finite):.2f}–{max(finite):.2f}" if len(finite) > 1 else f"{finite[0]:.2f}"
+    return text + (f" ({len(values) - len(finite)} n/a)" if len(finite) < len(values) else "")
+
+
+def _targets_table(sweep):
+    """Issue 10's targets, per group at its noise levels: the seeds that meet each bound at
+    the upper end of the paired interval, the ratios and those upper ends."""
+    rows = [(g, pair, t) for g in sweep["groups"] for pair, t in g.get("targets", {}).items()]
+    if not rows:
+        return []
+    lines = ["### issue 10's targets", "",
+             "A target holds on a seed when the upper end of the paired bootstrap 95% interval "
+             "of its ratio (over the cell's test tasks) is at most the bound.", "",
+             "| body | σ | N | T | K | ratio | metric | bound | seeds met | ratios | upper ends |",
+             "| --- " * 11 + "|"]
+    for g, pair, t in rows:
+        lines.append(f"| {g['body']} | {g['noise']:g} | {g['n_train']} | {g['n_steps']} | "
+                     f"{g['n_components']} | {pair.replace('/', ' ÷ ')} | {t['metric']} | "
+                     f"{t['bound']:g} | {t['n_met']} of {len(t['upper_per_seed'])} | "
+                     f"{_span(t['ratio_per_seed'])} | {_span(t['upper_per_seed'])} |")
+    return lines + [""]
+
+
 def report_section(sweep) -> str:
     """The report's sweep section, markdown: per group, each method's mean over seeds and its
-    95% t-interval, for both metrics."""
+    95% t-interval, for both metrics; then issue 10's targets where a group has them."""
     lines = ["## Sweep", "",
              f"{sweep['n_completed']} of {sweep['n_cells']} cells completed"
              + (f"; failed: {', '.join(sweep['failed'])} (tracebacks in failed/)"
@@ -95,7 +122,7 @@ def report_section(sweep) -> str:
                          f"{g['n_components']} | {len(g['seeds'])} | "
                          + " | ".join(_fmt(g[metric][m]) for m in sweep["methods"]) + " |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + _targets_table(sweep))
 
 
 def write_report(folder, sweep):
