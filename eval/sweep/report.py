@@ -78,6 +78,7 @@ def _noise_models(sweep):
 
 
 def _span(values):
+    """The range of per-seed values, "min–max" to 2 decimals; nulls are counted, not dropped."""
     finite = [v for v in values if v is not None]
     if not finite:
         return "n/a"
