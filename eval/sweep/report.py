@@ -89,7 +89,7 @@ def _span(values):
 def _targets_table(sweep):
     """Issue 10's targets, per group at its noise levels: the seeds that meet each bound at
     the upper end of the paired interval, the ratios and those upper ends."""
-    rows = [(g, pair, t) for g in sweep["groups"] for pair, t in g.get("targets", {}).items()]
+    rows = [(g, pair, t) for g in sweep["groups"] for pair, t in g["targets"].items()]
     if not rows:
         return []
     lines = ["### issue 10's targets", "",
